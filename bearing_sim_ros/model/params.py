@@ -1,0 +1,241 @@
+# Copyright 2026 The bearing_sim_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The simulator's parameter schema: names, defaults, units, ranges and validation.
+
+One table serves the Python API (:class:`~bearing_sim_ros.model.BearingSimulator`), the ROS
+parameters of the ``bearing_sim`` node (descriptors are generated from it), the ``config/*.yaml``
+files and the ``bearing-sim --set key=value`` option, so a name means the same thing everywhere.
+Values are SI unless the name says otherwise (``_rpm``, ``_deg``, ``_hz``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+import math
+from typing import Any
+
+DEFECT_LOCATIONS = ('none', 'outer', 'inner', 'ball')
+
+
+class ParameterError(ValueError):
+    """A parameter value is invalid; the message names the parameter and its allowed range."""
+
+    def __init__(self, name: str, message: str):
+        super().__init__(f'{name}: {message}')
+        self.name = name
+        self.reason = message
+
+
+@dataclass(frozen=True)
+class ParamSpec:
+    """One parameter: its type, default, unit, range and whether it may change at run time.
+
+    ``live`` parameters may change between ``step`` calls (and through ROS while the node runs);
+    the others are fixed once the stream starts, because changing them would break consumers
+    (``sample_rate``) or the meaning of a recorded run (geometry).
+    """
+
+    name: str
+    default: Any
+    description: str
+    unit: str = ''
+    low: float | None = None
+    high: float | None = None
+    low_open: bool = False
+    choices: tuple[str, ...] | None = None
+    live: bool = False
+    node_only: bool = False
+
+    @property
+    def kind(self) -> type:
+        """Python type of the value (bool, int, float or str)."""
+        return type(self.default)
+
+    def range_text(self) -> str:
+        """Human-readable allowed range, used in every error message."""
+        if self.choices is not None:
+            return 'one of ' + ', '.join(repr(c) for c in self.choices)
+        if self.low is None and self.high is None:
+            return f'any {self.kind.__name__}'
+        lo = '(' if self.low_open else '['
+        low = '-inf' if self.low is None else f'{self.low:g}'
+        high = 'inf' if self.high is None else f'{self.high:g}'
+        unit = f' {self.unit}' if self.unit else ''
+        return f'{self.kind.__name__} in {lo}{low}, {high}]{unit}'
+
+    def coerce(self, value: Any) -> Any:
+        """Return ``value`` as this parameter's type, or raise :class:`ParameterError`."""
+        kind = self.kind
+        if kind is bool:
+            if isinstance(value, bool):
+                return value
+            raise ParameterError(self.name, f'expected a bool, got {value!r}')
+        if kind is int:
+            if isinstance(value, bool) or not isinstance(value, int):
+                if isinstance(value, float) and value.is_integer():
+                    value = int(value)
+                else:
+                    raise ParameterError(self.name, f'expected an integer ({self.range_text()}),'
+                                                    f' got {value!r}')
+        elif kind is float:
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise ParameterError(self.name, f'expected a number ({self.range_text()}), '
+                                                f'got {value!r}')
+            value = float(value)
+            if not math.isfinite(value):
+                raise ParameterError(self.name, f'must be finite ({self.range_text()}), '
+                                                f'got {value!r}')
+        elif kind is str:
+            if not isinstance(value, str):
+                raise ParameterError(self.name, f'expected a string, got {value!r}')
+        if self.choices is not None and value not in self.choices:
+            raise ParameterError(self.name, f'{value!r} is not {self.range_text()}')
+        if self.low is not None and (value < self.low or (self.low_open and value == self.low)):
+            raise ParameterError(self.name, f'{value!r} is out of range: {self.range_text()}')
+        if self.high is not None and value > self.high:
+            raise ParameterError(self.name, f'{value!r} is out of range: {self.range_text()}')
+        return value
+
+
+def _p(*args, **kwargs) -> ParamSpec:
+    return ParamSpec(*args, **kwargs)
+
+
+SPECS: tuple[ParamSpec, ...] = (
+    # Stream.
+    _p('sample_rate', 12000, 'Accelerometer sample rate (read-only while running)', 'Hz',
+       1000, 200000),
+    _p('batch_size', 1200, 'Samples per published batch', 'samples', 1, 120000, node_only=True),
+    _p('time_scale', 1.0, 'Simulated seconds per wall-clock second (1 = real time)', '',
+       0.01, 100.0, node_only=True),
+    _p('frame_id', 'bearing_housing', 'header.frame_id of the published messages',
+       node_only=True),
+    # Operating point (live).
+    _p('shaft_speed_rpm', 1750.0, 'Shaft speed', 'rpm', 60.0, 12000.0, live=True),
+    _p('radial_load', 450.0, "Radial load on the shaft, acting towards 6 o'clock (-y)", 'N',
+       10.0, 4000.0, live=True),
+    # Defect (live).
+    _p('defect.location', 'none', 'Local defect: none, outer race, inner race or one ball',
+       choices=DEFECT_LOCATIONS, live=True),
+    _p('defect.width', 0.1778e-3, 'Defect width B in the rolling direction (eq. 8-9)', 'm',
+       0.0, 7.94e-3, low_open=True, live=True),
+    _p('defect.depth', 0.1778e-3, 'Defect depth; limits the additional displacement of eq. 8',
+       'm', 0.0, 5e-3, low_open=True, live=True),
+    _p('defect.angle_deg', 180.0, "Defect position from +y (12 o'clock): outer race fixed "
+       "angle (180 = 6 o'clock, centre of the load zone), inner race/ball initial angle",
+       'deg', -360.0, 360.0, live=True),
+    # Bearing geometry and material (fixed per run).
+    _p('bearing.ball_diameter', 7.94e-3, 'Ball diameter d', 'm', 1e-4, 0.2, low_open=True),
+    _p('bearing.pitch_diameter', 39.04e-3, 'Pitch diameter D', 'm', 1e-3, 2.0),
+    _p('bearing.ball_count', 9, 'Number of balls z', '', 3, 60),
+    _p('bearing.contact_angle_deg', 0.0, 'Nominal contact angle', 'deg', 0.0, 45.0),
+    _p('bearing.radial_clearance', 20e-6, "Radial clearance c'", 'm', 0.0, 200e-6),
+    _p('bearing.inner_groove_conformity', 0.52, 'Inner groove radius / ball diameter', '',
+       0.5, 0.6, low_open=True),
+    _p('bearing.outer_groove_conformity', 0.52, 'Outer groove radius / ball diameter', '',
+       0.5, 0.6, low_open=True),
+    _p('bearing.youngs_modulus', 208e9, "Young's modulus E of balls and races", 'Pa',
+       1e9, 1e12),
+    _p('bearing.poisson_ratio', 0.3, "Poisson's ratio", '', 0.0, 0.5, low_open=True),
+    _p('bearing.density', 7850.0, 'Density of the balls', 'kg/m^3', 100.0, 20000.0),
+    _p('bearing.shaft_mass', 1.0, 'Mass M of inner race + shaft share (eq. 36-37)', 'kg',
+       0.01, 1000.0),
+    _p('bearing.structural_damping', 100.0, 'Damping c_h of the support (eq. 29, Table 1)',
+       'N s/m', 0.0, 1e6),
+    _p('bearing.cage_mass', 0.012, 'Cage mass', 'kg', 1e-4, 10.0),
+    _p('bearing.cage_land_radius', 23.0e-3, 'Radius R1 of the cage centring surface (eq. 14)',
+       'm', 1e-3, 1.0),
+    _p('bearing.cage_land_width', 2.0e-3, 'Width B1 of the cage centring surface (eq. 12-13)',
+       'm', 1e-4, 0.1),
+    _p('bearing.cage_clearance', 0.25e-3, 'Cage guide clearance c1 (eq. 12-13, 15)', 'm',
+       1e-6, 5e-3),
+    _p('bearing.cage_eccentricity', 0.5, 'Relative eccentricity epsilon of the cage (eq. 15)',
+       '', 0.0, 0.95),
+    # Lubricant.
+    _p('lubricant.viscosity', 0.02, 'Dynamic viscosity eta0 at the operating temperature',
+       'Pa s', 1e-4, 10.0),
+    _p('lubricant.pressure_viscosity', 2e-8, 'Pressure-viscosity coefficient alpha', '1/Pa',
+       1e-9, 1e-7),
+    _p('lubricant.density', 870.0, 'Lubricant density', 'kg/m^3', 500.0, 1500.0),
+    _p('lubricant.ball_drag_coefficient', 3.0, 'Effective drag coefficient of a ball moving '
+       'through the oil/air mixture (churning; sets the cage drag, hence the slip level)', '',
+       0.0, 100.0),
+    _p('lubricant.traction_max', 0.02, 'Limiting traction coefficient of eq. 34', '',
+       0.001, 0.2, low_open=True),
+    _p('lubricant.traction_slope', 0.4, 'Initial slope of the traction curve d mu / d v '
+       '(eq. 34 made continuous)', 's/m', 0.01, 100.0),
+    # Sensor path (live).
+    _p('sensor.resonance_hz', 3000.0, 'Housing resonance excited by defect impacts', 'Hz',
+       10.0, 100000.0, live=True),
+    _p('sensor.resonance_damping', 0.05, 'Damping ratio of the housing resonance', '',
+       0.001, 1.0, live=True),
+    _p('sensor.resonance_gain', 4.0, 'Peak gain of the resonance path (0 = off)', '',
+       0.0, 1000.0, live=True),
+    _p('noise.accel_std', 0.02, 'Standard deviation of white measurement noise', 'm/s^2',
+       0.0, 100.0, live=True),
+    _p('seed', 0, 'Seed of the measurement noise (same seed + params = same output)', '',
+       0, 2**31 - 1),
+    # Solver.
+    _p('solver.substeps', 9, 'RK4 steps per sample; dt = 1 / (sample_rate * substeps) '
+       "(9 at 12 kHz gives 9.26 us, the paper's 1e-5 s step rounded to divide the sample "
+       'period)', '', 1, 1000),
+)
+
+SPEC_BY_NAME: dict[str, ParamSpec] = {s.name: s for s in SPECS}
+MODEL_SPECS = tuple(s for s in SPECS if not s.node_only)
+
+
+def defaults(include_node: bool = False) -> dict[str, Any]:
+    """Return the default value of every parameter (model-only unless ``include_node``)."""
+    return {s.name: s.default for s in SPECS if include_node or not s.node_only}
+
+
+def validate(values: Mapping[str, Any], base: Mapping[str, Any] | None = None,
+             allow_node: bool = True) -> dict[str, Any]:
+    """Check ``values`` against the schema and return the merged, coerced parameter set.
+
+    Parameters
+    ----------
+    values : mapping
+        Parameter name -> new value. Unknown names are an error.
+    base : mapping, optional
+        The current full parameter set; defaults if omitted.
+    allow_node : bool
+        Accept node-only keys (``batch_size``, ``frame_id`` ...); they are passed through.
+
+    Raises
+    ------
+    ParameterError
+        Naming the first bad parameter and its allowed range; nothing is changed.
+    """
+    merged = dict(defaults(include_node=allow_node) if base is None else base)
+    for name, value in values.items():
+        spec = SPEC_BY_NAME.get(name)
+        if spec is None or (spec.node_only and not allow_node):
+            known = ', '.join(sorted(SPEC_BY_NAME))
+            raise ParameterError(name, f'unknown parameter (known: {known})')
+        merged[name] = spec.coerce(value)
+    _check_consistency(merged)
+    return merged
+
+
+def _check_consistency(p: Mapping[str, Any]) -> None:
+    """Cross-parameter rules: relations a single range cannot express."""
+    d = p['bearing.ball_diameter']
+    big_d = p['bearing.pitch_diameter']
+    if not d < 0.5 * big_d:
+        raise ParameterError('bearing.ball_diameter',
+                             f'{d:g} m must be below half the pitch diameter ({0.5 * big_d:g} m)')
+    if p['bearing.ball_count'] * d >= math.pi * big_d:
+        raise ParameterError('bearing.ball_count',
+                             f'{p["bearing.ball_count"]} balls of {d:g} m do not fit on a '
+                             f'pitch circle of {big_d:g} m (max {int(math.pi * big_d / d)})')
+    if p['defect.width'] >= d:
+        raise ParameterError('defect.width',
+                             f'{p["defect.width"]:g} m is not narrower than the ball '
+                             f'(allowed: (0, {d:g}) m, bearing.ball_diameter)')
+    if p['bearing.cage_land_radius'] <= 0.5 * big_d:
+        raise ParameterError('bearing.cage_land_radius',
+                             f'{p["bearing.cage_land_radius"]:g} m must exceed the pitch radius '
+                             f'{0.5 * big_d:g} m (outer-race guided cage)')

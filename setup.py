@@ -1,0 +1,36 @@
+# Copyright 2026 The bearing_sim_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""Build script of the bearing_sim_ros ament_python package.
+
+Dependencies are pinned in requirements.txt (the one place); a full ROS 2 install resolves the
+same names through package.xml and rosdep instead.
+"""
+
+from glob import glob
+
+from setuptools import find_packages, setup
+
+PACKAGE = 'bearing_sim_ros'
+
+setup(
+    name=PACKAGE,
+    version='0.1.0',
+    packages=find_packages(include=[PACKAGE, PACKAGE + '.*']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
+        ('share/' + PACKAGE, ['package.xml']),
+        ('share/' + PACKAGE + '/config', glob('config/*.yaml')),
+        ('share/' + PACKAGE + '/launch', glob('launch/*.launch.py')),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='bearing_sim_ros maintainers',
+    maintainer_email='maintainers@bearing-sim-ros.invalid',
+    description='Virtual vibration sensor: bearing defect dynamics, envelope alarms, MCAP logs.',
+    license='Apache-2.0',
+    entry_points={
+        'console_scripts': [
+            'bearing_sim = bearing_sim_ros.nodes.bearing_sim:main',
+        ],
+    },
+)

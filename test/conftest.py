@@ -1,0 +1,194 @@
+# Copyright 2026 The bearing_sim_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""Test-run isolation for ROS 2 and shared fixtures.
+
+Every pytest run gets a ROS_DOMAIN_ID of its own, held by an exclusive file lock so that two
+runs on one machine never share a domain, and discovery restricted to localhost. This is set at
+import time, before any test can initialise rclpy or start a ROS process (which inherits it).
+"""
+
+from __future__ import annotations
+
+import fcntl
+import os
+from pathlib import Path
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+
+import pytest
+
+REPO_ROOT = Path(__file__).resolve().parent.parent
+DATA_DIR = Path(__file__).resolve().parent / 'data'
+
+# Linux-safe domain IDs are 0..101 (port ranges); 0 is everybody's default, so skip it.
+_DOMAIN_RANGE = range(1, 102)
+_domain_lock_file = None
+
+
+def _claim_domain_id() -> int:
+    """Lock a domain ID for this process's lifetime; the lock dies with the process."""
+    global _domain_lock_file
+    start = os.getpid() % len(_DOMAIN_RANGE)
+    lock_dir = Path(tempfile.gettempdir())
+    for k in range(len(_DOMAIN_RANGE)):
+        domain = _DOMAIN_RANGE[(start + k) % len(_DOMAIN_RANGE)]
+        f = open(lock_dir / f'bearing_sim_ros_test_domain_{domain}.lock', 'w')  # noqa: SIM115
+        try:
+            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            f.close()
+            continue
+        _domain_lock_file = f
+        return domain
+    raise RuntimeError('no free ROS_DOMAIN_ID in 1..101 for this test run')
+
+
+ROS_DOMAIN_ID = _claim_domain_id()
+_ROS_HOME = tempfile.mkdtemp(prefix='bearing_sim_ros_test_ros_home_')
+os.environ.update({
+    'ROS_DOMAIN_ID': str(ROS_DOMAIN_ID),
+    'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST',
+    'RMW_IMPLEMENTATION': 'rmw_fastrtps_cpp',
+    'ROS_HOME': _ROS_HOME,
+    'ROS_LOG_DIR': os.path.join(_ROS_HOME, 'log'),
+    'PYTHONUNBUFFERED': '1',
+})
+os.environ.pop('ROS_STATIC_PEERS', None)
+os.environ.pop('ROS_LOCALHOST_ONLY', None)
+
+
+def pytest_report_header(config):
+    """Show the isolation settings at the top of the run."""
+    return (f'ROS_DOMAIN_ID={ROS_DOMAIN_ID} ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST '
+            f'ROS_HOME={_ROS_HOME}')
+
+
+class RosHarness:
+    """One rclpy context with its executor; nodes made here are torn down with it."""
+
+    def __init__(self):
+        import rclpy
+        from rclpy.executors import SingleThreadedExecutor
+
+        self._rclpy = rclpy
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.nodes = []
+
+    def node(self, name: str, **kwargs):
+        """Create a node in this context and add it to the executor."""
+        node = self._rclpy.create_node(name, context=self.context, **kwargs)
+        self.nodes.append(node)
+        self.executor.add_node(node)
+        return node
+
+    def add(self, node):
+        """Adopt a node created elsewhere (it must use ``self.context``)."""
+        self.nodes.append(node)
+        self.executor.add_node(node)
+        return node
+
+    def spin_until(self, predicate, timeout: float, step: float = 0.05) -> bool:
+        """Spin until ``predicate()`` is true or ``timeout`` seconds pass; return the predicate."""
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if predicate():
+                return True
+            self.executor.spin_once(timeout_sec=step)
+        return bool(predicate())
+
+    def spin_for(self, seconds: float, step: float = 0.05) -> None:
+        """Spin for a fixed time."""
+        deadline = time.monotonic() + seconds
+        while time.monotonic() < deadline:
+            self.executor.spin_once(timeout_sec=step)
+
+    def shutdown(self) -> None:
+        """Destroy every node, the executor and the context."""
+        for node in reversed(self.nodes):
+            self.executor.remove_node(node)
+            node.destroy_node()
+        self.nodes.clear()
+        self.executor.shutdown(timeout_sec=2.0)
+        if self.context.ok():
+            self._rclpy.shutdown(context=self.context)
+
+
+@pytest.fixture
+def ros():
+    """Yield an isolated rclpy context + executor, torn down after the test."""
+    harness = RosHarness()
+    try:
+        yield harness
+    finally:
+        harness.shutdown()
+
+
+class ProcessManager:
+    """Start ROS processes for a test and make sure none outlives it."""
+
+    def __init__(self, log_dir: Path):
+        self.log_dir = log_dir
+        self.procs: list[tuple[subprocess.Popen, Path]] = []
+
+    def start(self, args, name: str = 'proc', env=None, cwd=None) -> subprocess.Popen:
+        """Start ``args`` with the run's ROS environment; output goes to a log file."""
+        log = self.log_dir / f'{name}-{len(self.procs)}.log'
+        full_env = dict(os.environ)
+        if env:
+            full_env.update(env)
+        fh = open(log, 'wb')  # noqa: SIM115
+        proc = subprocess.Popen(args, stdout=fh, stderr=subprocess.STDOUT, env=full_env,
+                                cwd=cwd, start_new_session=True)
+        fh.close()
+        self.procs.append((proc, log))
+        return proc
+
+    def start_python(self, code_or_module: list[str], name: str = 'py', **kw):
+        """Start ``python <args>`` with this interpreter."""
+        return self.start([sys.executable, *code_or_module], name=name, **kw)
+
+    @staticmethod
+    def output(proc_log: Path) -> str:
+        """Return what a process has written so far."""
+        return proc_log.read_text(errors='replace')
+
+    def log_of(self, proc: subprocess.Popen) -> str:
+        """Return the output of a process started here."""
+        for p, log in self.procs:
+            if p is proc:
+                return self.output(log)
+        raise KeyError(proc)
+
+    def stop(self, proc: subprocess.Popen, sig=signal.SIGINT, timeout: float = 10.0) -> int:
+        """Signal a process (SIGINT by default) and wait; SIGKILL it after ``timeout``."""
+        if proc.poll() is None:
+            try:
+                os.killpg(proc.pid, sig)
+            except ProcessLookupError:
+                pass
+            try:
+                proc.wait(timeout=timeout)
+            except subprocess.TimeoutExpired:
+                os.killpg(proc.pid, signal.SIGKILL)
+                proc.wait(timeout=5)
+        return proc.returncode
+
+    def stop_all(self) -> None:
+        """Stop every process still running."""
+        for proc, _ in self.procs:
+            self.stop(proc)
+
+
+@pytest.fixture
+def processes(tmp_path):
+    """Start subprocesses that are always stopped (SIGINT, then SIGKILL) at teardown."""
+    manager = ProcessManager(tmp_path)
+    try:
+        yield manager
+    finally:
+        manager.stop_all()
