@@ -1,0 +1,205 @@
+# Copyright 2026 The bearing_sim_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""Parameter schema of the envelope analyzer: names, defaults, units, ranges, validation.
+
+The same table serves :class:`~bearing_sim_ros.dsp.streaming.StreamingAnalyzer` (through
+:class:`AnalyzerConfig`) and the ROS parameters of the ``envelope_analyzer`` node (descriptors
+are generated from it). It reuses :class:`bearing_sim_ros.model.params.ParamSpec` so ranges are
+written and reported the same way as the simulator's, and takes the ``bearing.*`` geometry
+entries verbatim from the simulator's schema (same names, units and ranges).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+import math
+from typing import Any
+
+from bearing_sim_ros.model.geometry import BearingGeometry
+from bearing_sim_ros.model.params import SPEC_BY_NAME, ParameterError, ParamSpec
+
+from .detection import DetectorConfig
+from .frequencies import BEARING_KEYS, geometry_from_params
+
+BAND_MODES = ('kurtogram', 'fixed', 'full')
+CHANNELS = ('x', 'y')
+
+
+def _p(*args, **kwargs) -> ParamSpec:
+    return ParamSpec(*args, live=True, **kwargs)
+
+
+ANALYZER_SPECS: tuple[ParamSpec, ...] = (
+    _p('sample_rate', 12000, "Sample rate of vibration/accel (the bearing_sim node's "
+       'sample_rate); batches whose stamps disagree are reported as gaps', 'Hz', 1000, 200000),
+    _p('window_s', 1.0, 'Length of the analysed window (frequency resolution 1/window_s)', 's',
+       0.1, 10.0),
+    _p('hop_s', 0.5, 'Time between two analysed windows (<= window_s)', 's', 0.01, 10.0),
+    _p('channel', 'y', 'Accelerometer axis analysed (y = radial load direction)',
+       choices=CHANNELS),
+    _p('band.mode', 'kurtogram', 'Demodulation band: kurtogram (spectral kurtosis), fixed '
+       '(band.low_hz..band.high_hz) or full (0..fs/2)', choices=BAND_MODES),
+    _p('band.low_hz', 2000.0, 'Lower edge of the fixed band (band.mode = fixed)', 'Hz',
+       0.0, 100000.0),
+    _p('band.high_hz', 5000.0, 'Upper edge of the fixed band (band.mode = fixed), <= fs/2',
+       'Hz', 0.0, 100000.0, low_open=True),
+    _p('kurtogram.max_level', 5, 'Deepest kurtogram level (narrowest band fs/2/2^level)', '',
+       1, 8),
+    _p('kurtogram.min_bandwidth_hz', 0.0, 'Narrowest candidate band; 0 = automatic '
+       '((harmonics + 0.5) x the highest fault line)', 'Hz', 0.0, 100000.0),
+    _p('prewhiten', False, 'Cepstrum pre-whitening before demodulation (removes discrete '
+       'shaft/gear lines)'),
+    _p('detect.harmonics', 3, 'Harmonics examined per fault mode', '', 1, 10),
+    _p('detect.min_harmonics', 2, 'Harmonics above detect.warn_db needed for a detection '
+       '(fundamental included, <= detect.harmonics)', '', 1, 10),
+    _p('detect.tolerance', 0.02, 'Relative search interval of a fault line (slip, speed '
+       'error)', '', 0.0, 0.1),
+    _p('detect.warn_db', 12.0, 'SNR of a fault line over the local floor for WARN', 'dB',
+       0.0, 60.0),
+    _p('detect.error_db', 20.0, 'SNR of the fundamental for ERROR (>= detect.warn_db)', 'dB',
+       0.0, 80.0),
+    _p('detect.floor_halfwidth_hz', 15.0, 'Half width of the neighbourhood whose median is '
+       'the noise floor', 'Hz', 1.0, 1000.0),
+    _p('alarm.raise_after', 3, 'K: consecutive windows above the alarm level to raise it', '',
+       1, 100),
+    _p('alarm.clear_after', 5, 'M: consecutive windows below the alarm level to lower it', '',
+       1, 100),
+    _p('spectrum.max_hz', 1000.0, 'Highest frequency of the published envelope spectrum', 'Hz',
+       10.0, 100000.0),
+) + tuple(SPEC_BY_NAME[k] for k in BEARING_KEYS)
+"""Parameters of the analysis (every one may change at run time)."""
+
+NODE_SPECS: tuple[ParamSpec, ...] = (
+    _p('speed_fallback_rpm', 0.0, 'Shaft speed used when vibration/shaft_speed is silent; '
+       '0 = none (then no alarm is evaluated)', 'rpm', 0.0, 60000.0),
+    _p('speed_timeout_s', 2.0, 'A vibration/shaft_speed message older than this is not used',
+       's', 0.1, 3600.0),
+    _p('stale_timeout_s', 2.0, 'No vibration/accel for this long -> STALE status', 's',
+       0.1, 3600.0),
+)
+"""Parameters of the node only (speed source and staleness)."""
+
+SPECS: dict[str, ParamSpec] = {s.name: s for s in ANALYZER_SPECS + NODE_SPECS}
+
+
+def defaults() -> dict[str, Any]:
+    """Default value of every analyzer and node parameter."""
+    return {name: s.default for name, s in SPECS.items()}
+
+
+def validate(values: Mapping[str, Any], base: Mapping[str, Any] | None = None
+             ) -> dict[str, Any]:
+    """Check ``values`` against the schema and return the merged, coerced parameter set.
+
+    Raises
+    ------
+    ParameterError
+        Naming the first bad parameter and its allowed range; nothing is changed.
+    """
+    merged = dict(defaults() if base is None else base)
+    for name, value in values.items():
+        spec = SPECS.get(name)
+        if spec is None:
+            raise ParameterError(name, 'unknown parameter (known: ' + ', '.join(sorted(SPECS))
+                                 + ')')
+        merged[name] = spec.coerce(value)
+    _check_consistency(merged)
+    return merged
+
+
+def _check_consistency(p: Mapping[str, Any]) -> None:
+    """Cross-parameter rules a single range cannot express."""
+    fs = p['sample_rate']
+    if p['hop_s'] > p['window_s']:
+        raise ParameterError('hop_s', f'{p["hop_s"]:g} s exceeds window_s = {p["window_s"]:g} s '
+                                      f'(allowed: (0.01, window_s] s)')
+    if round(p['window_s'] * fs) < 256:
+        raise ParameterError('window_s', f'{p["window_s"]:g} s holds fewer than 256 samples at '
+                                         f'{fs} Hz (allowed: >= {256 / fs:g} s)')
+    if p['band.mode'] == 'fixed':
+        lo, hi = p['band.low_hz'], p['band.high_hz']
+        if not lo < hi:
+            raise ParameterError('band.high_hz', f'{hi:g} Hz must exceed band.low_hz = {lo:g} Hz')
+        if hi > 0.5 * fs:
+            raise ParameterError('band.high_hz', f'{hi:g} Hz is above fs/2 = {0.5 * fs:g} Hz '
+                                                 f'(allowed: (band.low_hz, {0.5 * fs:g}] Hz)')
+    if p['detect.min_harmonics'] > p['detect.harmonics']:
+        raise ParameterError('detect.min_harmonics',
+                             f'{p["detect.min_harmonics"]} exceeds detect.harmonics = '
+                             f'{p["detect.harmonics"]} (allowed: [1, detect.harmonics])')
+    if p['detect.error_db'] < p['detect.warn_db']:
+        raise ParameterError('detect.error_db',
+                             f'{p["detect.error_db"]:g} dB is below detect.warn_db = '
+                             f'{p["detect.warn_db"]:g} dB (allowed: [detect.warn_db, 80] dB)')
+    if p['kurtogram.min_bandwidth_hz'] > 0.5 * fs:
+        raise ParameterError('kurtogram.min_bandwidth_hz',
+                             f'{p["kurtogram.min_bandwidth_hz"]:g} Hz exceeds fs/2 = '
+                             f'{0.5 * fs:g} Hz (allowed: [0, fs/2] Hz)')
+    d, big_d = p['bearing.ball_diameter'], p['bearing.pitch_diameter']
+    if not d < 0.5 * big_d:
+        raise ParameterError('bearing.ball_diameter',
+                             f'{d:g} m must be below half the pitch diameter ({0.5 * big_d:g} m)')
+    if p['bearing.ball_count'] * d >= math.pi * big_d:
+        raise ParameterError('bearing.ball_count',
+                             f'{p["bearing.ball_count"]} balls of {d:g} m do not fit on a '
+                             f'pitch circle of {big_d:g} m (max {int(math.pi * big_d / d)})')
+
+
+@dataclass(frozen=True)
+class AnalyzerConfig:
+    """Validated settings of :class:`~bearing_sim_ros.dsp.streaming.StreamingAnalyzer`.
+
+    Build it with :meth:`from_params` (parameter names as in :data:`ANALYZER_SPECS`) so every
+    value is range-checked; the attributes mirror those parameters.
+    """
+
+    sample_rate: int = 12000
+    window_s: float = 1.0
+    hop_s: float = 0.5
+    channel: str = 'y'
+    band_mode: str = 'kurtogram'
+    band: tuple[float, float] = (2000.0, 5000.0)
+    kurtogram_max_level: int = 5
+    kurtogram_min_bandwidth_hz: float = 0.0
+    prewhiten: bool = False
+    detector: DetectorConfig = DetectorConfig()
+    raise_after: int = 3
+    clear_after: int = 5
+    spectrum_max_hz: float = 1000.0
+    geometry: BearingGeometry = BearingGeometry()
+
+    @classmethod
+    def from_params(cls, values: Mapping[str, Any] | None = None) -> AnalyzerConfig:
+        """Validate parameters (defaults for the missing ones) and build the config.
+
+        Raises
+        ------
+        ParameterError
+            Naming the bad parameter and its allowed range.
+        """
+        p = validate(values or {})
+        return cls(
+            sample_rate=p['sample_rate'], window_s=p['window_s'], hop_s=p['hop_s'],
+            channel=p['channel'], band_mode=p['band.mode'],
+            band=(p['band.low_hz'], p['band.high_hz']),
+            kurtogram_max_level=p['kurtogram.max_level'],
+            kurtogram_min_bandwidth_hz=p['kurtogram.min_bandwidth_hz'],
+            prewhiten=p['prewhiten'],
+            detector=DetectorConfig(
+                harmonics=p['detect.harmonics'], min_harmonics=p['detect.min_harmonics'],
+                tolerance=p['detect.tolerance'], warn_db=p['detect.warn_db'],
+                error_db=p['detect.error_db'],
+                floor_halfwidth_hz=p['detect.floor_halfwidth_hz']),
+            raise_after=p['alarm.raise_after'], clear_after=p['alarm.clear_after'],
+            spectrum_max_hz=p['spectrum.max_hz'], geometry=geometry_from_params(p))
+
+    @property
+    def window_samples(self) -> int:
+        """Window length in samples."""
+        return int(round(self.window_s * self.sample_rate))
+
+    @property
+    def hop_samples(self) -> int:
+        """Hop in samples (>= 1)."""
+        return max(1, int(round(self.hop_s * self.sample_rate)))

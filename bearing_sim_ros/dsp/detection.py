@@ -1,0 +1,350 @@
+# Copyright 2026 The bearing_sim_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""Fault-line detection in a squared envelope spectrum, and the alarm state machine.
+
+For each fault mode the fundamental is searched within ``+-tolerance`` of its kinematic value
+(slip moves every line by the same factor, so the search is a harmonic-sum search: the
+candidate fundamental ``f`` that maximises the summed floor-normalised amplitude at
+``f, 2f, ..., Hf`` wins). Each harmonic's peak is then read within a few bins of ``k f`` and
+compared with a robust local noise floor: the median of the spectrum over
+``+-floor_halfwidth_hz`` around the harmonic, excluding the search interval itself. SNRs are
+amplitude ratios in dB, ``20 log10(peak / floor)``.
+
+A window's candidate level for a mode is WARN when the fundamental and at least
+``min_harmonics`` of the first ``harmonics`` lines (fundamental included) exceed ``warn_db``,
+and ERROR when, in addition, the fundamental exceeds ``error_db``. Requiring the fundamental
+keeps one mode's harmonic from raising another mode (3 x BPFO lies within 1 % of 2 x BPFI for
+the 6205).
+
+:func:`detect_all` then explains lines away: an inner-race fault fills the envelope spectrum
+with a comb ``k BPFI +- j f_s +- i (f_s - f_c)``, and within a +-2 % search interval some
+tooth of it sits near a ball or cage line. A line of a weaker mode that coincides (+-1.5 bins)
+with a harmonic, a sideband (up to the second) or a modulation line of a detected stronger mode
+is not counted as evidence for the weaker mode. Two faults whose lines do not coincide are both
+reported.
+:class:`AlarmStateMachine` turns per-window candidates into a debounced alarm.
+
+References
+----------
+R. B. Randall, J. Antoni, "Rolling element bearing diagnostics - A tutorial", MSSP 25 (2011)
+485-520, sec. 3.4 (diagnostic features in the envelope spectrum).
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass, replace
+import math
+
+import numpy as np
+
+from .frequencies import FaultLine
+
+OK, WARN, ERROR = 0, 1, 2
+"""Alarm levels, numerically equal to DiagnosticStatus.OK/WARN/ERROR."""
+LEVEL_NAMES = {OK: 'OK', WARN: 'WARN', ERROR: 'ERROR'}
+
+
+@dataclass(frozen=True)
+class DetectorConfig:
+    """Settings of :func:`detect_mode`.
+
+    Attributes
+    ----------
+    harmonics : int
+        Harmonics examined per mode (fundamental included).
+    min_harmonics : int
+        Lines above ``warn_db`` needed for a detection (fundamental included).
+    tolerance : float
+        Relative search interval of the fundamental (slip, speed error), e.g. 0.02 = +-2 %.
+    warn_db, error_db : float
+        SNR thresholds, dB (amplitude ratio to the local floor).
+    floor_halfwidth_hz : float
+        Half width of the neighbourhood whose median is the noise floor, Hz.
+    """
+
+    harmonics: int = 3
+    min_harmonics: int = 2
+    tolerance: float = 0.02
+    warn_db: float = 12.0
+    error_db: float = 20.0
+    floor_halfwidth_hz: float = 15.0
+
+
+@dataclass(frozen=True)
+class HarmonicPeak:
+    """One examined line: order, expected and found frequency (Hz), amplitude, floor, SNR dB.
+
+    ``explained_by`` names a stronger detected mode one of whose lines coincides with this
+    one (the line then does not count), or is empty.
+    """
+
+    order: int
+    expected_hz: float
+    peak_hz: float
+    amplitude: float
+    floor: float
+    snr_db: float
+    explained_by: str = ''
+
+    def counts(self, threshold_db: float) -> bool:
+        """Whether this line is evidence: above ``threshold_db`` and not explained away."""
+        return (not self.explained_by and math.isfinite(self.snr_db)
+                and self.snr_db >= threshold_db)
+
+
+@dataclass(frozen=True)
+class ModeDetection:
+    """Result of :func:`detect_mode` for one window.
+
+    Attributes
+    ----------
+    mode : str
+        Fault mode.
+    expected_hz : float
+        Kinematic fundamental, Hz.
+    peak_hz : float
+        Fundamental found by the harmonic-sum search, Hz.
+    snr_db : float
+        SNR of the fundamental, dB.
+    peaks : tuple of HarmonicPeak
+        Every examined harmonic.
+    detected_harmonics : int
+        Number of harmonics above ``warn_db`` and not explained by another mode.
+    sideband_snr_db : float
+        Mean SNR of the two modulation sidebands of the fundamental, dB (NaN if the mode has
+        none): reported as supporting evidence, not used in the decision.
+    level : int
+        Candidate level of this window (OK, WARN or ERROR).
+    """
+
+    mode: str
+    expected_hz: float
+    peak_hz: float
+    snr_db: float
+    peaks: tuple[HarmonicPeak, ...]
+    detected_harmonics: int
+    sideband_snr_db: float
+    level: int
+
+
+def _floor(freqs: np.ndarray, amp: np.ndarray, centre: float, exclude: float,
+           halfwidth: float) -> float:
+    """Median amplitude over ``centre +- halfwidth`` outside ``centre +- exclude`` (DC out)."""
+    df = freqs[1] - freqs[0]
+    sel = ((np.abs(freqs - centre) <= max(halfwidth, exclude + 3 * df))
+           & (np.abs(freqs - centre) > exclude) & (freqs > 1.5 * df))
+    vals = amp[sel]
+    if vals.size < 3:
+        return float('nan')
+    return float(np.median(vals))
+
+
+def _snr_db(peak: float, floor: float) -> float:
+    if not (floor > 0 and math.isfinite(floor)):
+        return float('nan')
+    return 20.0 * math.log10(max(peak, 1e-300) / floor)
+
+
+def _peak_near(freqs: np.ndarray, amp: np.ndarray, f: float, halfwidth: float
+               ) -> tuple[float, float]:
+    """Largest bin within ``f +- halfwidth`` (>= 1 bin): its frequency (parabolic) and value."""
+    df = freqs[1] - freqs[0]
+    hw = max(halfwidth, df)
+    i0 = max(1, int(math.floor((f - hw) / df)))
+    i1 = min(len(amp) - 1, int(math.ceil((f + hw) / df)))
+    if i1 < i0:
+        return float('nan'), 0.0
+    i = i0 + int(np.argmax(amp[i0:i1 + 1]))
+    fp = freqs[i]
+    if 0 < i < len(amp) - 1:
+        a, b, c = amp[i - 1], amp[i], amp[i + 1]
+        den = a - 2 * b + c
+        if den < 0:
+            fp = freqs[i] + 0.5 * (a - c) / den * df
+    return float(fp), float(amp[i])
+
+
+def detect_mode(freqs: np.ndarray, amp: np.ndarray, line: FaultLine,
+                cfg: DetectorConfig = DetectorConfig()) -> ModeDetection:
+    """Look for one fault mode's lines in a squared envelope spectrum.
+
+    Parameters
+    ----------
+    freqs : numpy.ndarray
+        Uniform frequency axis starting at 0, Hz.
+    amp : numpy.ndarray
+        Squared envelope spectrum amplitude (any unit).
+    line : FaultLine
+        Expected lines of the mode.
+    cfg : DetectorConfig
+        Thresholds and search settings.
+
+    Returns
+    -------
+    ModeDetection
+        Found lines, SNRs and this window's candidate level. Harmonics above the spectrum's
+        last bin are not examined (their SNR is NaN and they never count).
+    """
+    freqs = np.asarray(freqs, dtype=float)
+    amp = np.asarray(amp, dtype=float)
+    df = freqs[1] - freqs[0]
+    f0 = line.fundamental_hz
+    fmax = freqs[-1] - 2 * df
+    orders = [k for k in range(1, cfg.harmonics + 1)]
+    floors = {k: _floor(freqs, amp, k * f0, k * f0 * cfg.tolerance + 2 * df,
+                        cfg.floor_halfwidth_hz) for k in orders if k * f0 * (1 + cfg.tolerance)
+              <= fmax}
+    # Harmonic-sum search of the fundamental (fine grid, a quarter bin at the top harmonic).
+    span = max(f0 * cfg.tolerance, 0.5 * df)
+    top = max(floors) if floors else 1
+    grid = np.arange(f0 - span, f0 + span + 1e-12, 0.25 * df / top)
+    if floors:
+        score = np.zeros_like(grid)
+        for k, fl in floors.items():
+            if fl > 0 and math.isfinite(fl):
+                score += np.minimum(np.interp(k * grid, freqs, amp) / fl, 1e6)
+        f1 = float(grid[int(np.argmax(score))])
+    else:
+        f1 = f0
+    peaks = []
+    for k in orders:
+        if k not in floors:
+            peaks.append(HarmonicPeak(k, k * f0, float('nan'), 0.0, float('nan'),
+                                      float('nan')))
+            continue
+        fp, a = _peak_near(freqs, amp, k * f1, 1.5 * df)
+        peaks.append(HarmonicPeak(k, k * f0, fp, a, floors[k], _snr_db(a, floors[k])))
+    sb = float('nan')
+    if line.sideband_hz > 0 and peaks and math.isfinite(peaks[0].floor):
+        vals = []
+        for fs_ in (f1 - line.sideband_hz, f1 + line.sideband_hz):
+            if 0 < fs_ <= fmax:
+                _, a = _peak_near(freqs, amp, fs_, 1.5 * df)
+                vals.append(_snr_db(a, peaks[0].floor))
+        if vals:
+            sb = float(np.mean(vals))
+    snr1 = peaks[0].snr_db if peaks else float('nan')
+    fpk = peaks[0].peak_hz if peaks else float('nan')
+    n_det, level = _decide(peaks, cfg)
+    return ModeDetection(line.mode, f0, fpk, snr1, tuple(peaks), n_det, sb, level)
+
+
+def _decide(peaks, cfg: DetectorConfig) -> tuple[int, int]:
+    """Count the lines that are evidence and derive the window's candidate level."""
+    n_det = sum(1 for p in peaks if p.counts(cfg.warn_db))
+    level = OK
+    if peaks and peaks[0].counts(cfg.warn_db) and n_det >= cfg.min_harmonics:
+        level = ERROR if peaks[0].snr_db >= cfg.error_db else WARN
+    return n_det, level
+
+
+def family_lines(line: FaultLine, fundamental_hz: float, fmax_hz: float,
+                 sideband_orders: int = 2) -> np.ndarray:
+    """Lines of a mode below ``fmax_hz``: harmonics, their sidebands, and the modulation lines.
+
+    Parameters
+    ----------
+    line : FaultLine
+        The mode (its ``modulations_hz`` give the sideband spacings).
+    fundamental_hz : float
+        Fundamental actually found (slip included), Hz.
+    fmax_hz : float
+        Highest frequency of interest, Hz.
+    """
+    if not (math.isfinite(fundamental_hz) and fundamental_hz > 0):
+        return np.zeros(0)
+    # The modulation itself shows at baseband (k x shaft for an inner race, k x FTF for a ball).
+    out = [k * s for s in line.modulations_hz for k in range(1, sideband_orders + 1)]
+    h = 1
+    while h * fundamental_hz <= fmax_hz + fundamental_hz:
+        c = h * fundamental_hz
+        out.append(c)
+        for s in line.modulations_hz:
+            for k in range(1, sideband_orders + 1):
+                out.extend((c - k * s, c + k * s))
+        h += 1
+    arr = np.asarray(out)
+    return arr[(arr > 0) & (arr <= fmax_hz)]
+
+
+def detect_all(freqs: np.ndarray, amp: np.ndarray, lines: dict[str, FaultLine],
+               cfg: DetectorConfig = DetectorConfig()) -> dict[str, ModeDetection]:
+    """Run :func:`detect_mode` for every mode and explain lines away between modes.
+
+    Detected modes are taken strongest fundamental first; the lines of every weaker mode that
+    coincide within 1.5 bins with the stronger mode's family (:func:`family_lines`) are marked
+    ``explained_by`` and the weaker mode's level is decided again without them.
+    """
+    freqs = np.asarray(freqs, dtype=float)
+    df = freqs[1] - freqs[0]
+    dets = {m: detect_mode(freqs, amp, ln, cfg) for m, ln in lines.items()}
+    order = sorted((m for m in dets if dets[m].level > OK), key=lambda m: -dets[m].snr_db)
+    for a in order:
+        if dets[a].level == OK:
+            continue  # explained away by an even stronger mode in the meantime
+        fam = family_lines(lines[a], dets[a].peak_hz, float(freqs[-1]))
+        for b, det in dets.items():
+            if b == a or not det.snr_db < dets[a].snr_db or fam.size == 0:
+                continue
+            peaks = tuple(
+                replace(p, explained_by=a) if (not p.explained_by and math.isfinite(p.peak_hz)
+                                               and np.min(np.abs(fam - p.peak_hz)) <= 1.5 * df)
+                else p for p in det.peaks)
+            n_det, level = _decide(peaks, cfg)
+            dets[b] = replace(det, peaks=peaks, detected_harmonics=n_det, level=level)
+    return dets
+
+
+class AlarmStateMachine:
+    """Debounce per-window candidate levels into an alarm level with hysteresis.
+
+    The level rises after ``raise_after`` consecutive windows whose candidate is above the
+    current level (to the lowest candidate of those windows), and falls after ``clear_after``
+    consecutive windows whose candidate is below it (to the highest candidate of those
+    windows). A window at the current level resets both counts.
+
+    Parameters
+    ----------
+    raise_after : int
+        K, windows needed to raise (>= 1).
+    clear_after : int
+        M, windows needed to lower or clear (>= 1).
+    """
+
+    def __init__(self, raise_after: int = 3, clear_after: int = 5):
+        if raise_after < 1 or clear_after < 1:
+            raise ValueError(f'raise_after/clear_after: must be >= 1, got {raise_after}, '
+                             f'{clear_after}')
+        self.raise_after = int(raise_after)
+        self.clear_after = int(clear_after)
+        self.level = OK
+        self._up: deque[int] = deque()
+        self._down: deque[int] = deque()
+
+    def update(self, candidate: int) -> bool:
+        """Feed one window's candidate level; return True if the alarm level changed."""
+        if candidate > self.level:
+            self._down.clear()
+            self._up.append(candidate)
+            if len(self._up) >= self.raise_after:
+                self.level = min(self._up)
+                self._up.clear()
+                return True
+        elif candidate < self.level:
+            self._up.clear()
+            self._down.append(candidate)
+            if len(self._down) >= self.clear_after:
+                self.level = max(self._down)
+                self._down.clear()
+                return True
+        else:
+            self._up.clear()
+            self._down.clear()
+        return False
+
+    def reset(self) -> None:
+        """Return to OK and forget pending windows."""
+        self.level = OK
+        self._up.clear()
+        self._down.clear()

@@ -1,0 +1,158 @@
+# Copyright 2026 The bearing_sim_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""Squared envelope spectrum (SES) of a band of a vibration signal, with optional pre-whitening.
+
+The band-pass and the analytic signal are done in one step in the frequency domain: the rfft
+bins inside the band (cosine-tapered edges) are doubled, everything else is zeroed and the
+inverse complex FFT gives the analytic signal of the band-passed block. The squared envelope
+``|z|^2`` has its mean removed, is Hann-windowed and transformed; the spectrum amplitude is
+scaled so that a squared-envelope component ``A cos(2 pi f t)`` reads ``A`` at ``f``.
+
+Cepstrum pre-whitening (CPW) divides the spectrum by its magnitude before the band-pass,
+i.e. sets the real cepstrum to zero except at zero quefrency: discrete shaft and gear lines and
+the resonance colouring are flattened, the impulsive bearing signature survives.
+
+References
+----------
+R. B. Randall, J. Antoni, "Rolling element bearing diagnostics - A tutorial", MSSP 25 (2011)
+485-520, sec. 3 (envelope analysis, squared envelope spectrum).
+P. Borghesani, P. Pennacchi, R. B. Randall, N. Sawalhi, R. Ricci, "Application of cepstrum
+pre-whitening for the diagnosis of bearing faults under variable speed conditions", MSSP 36
+(2013) 370-384.
+W. A. Smith, R. B. Randall, "Rolling element bearing diagnostics using the Case Western Reserve
+University data: A benchmark study", MSSP 64-65 (2015) 100-131.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy import fft as sfft
+
+from .kurtogram import band_bins, taper_weights
+
+
+def check_band(band: tuple[float, float] | None, fs: float) -> tuple[float, float] | None:
+    """Validate a ``(low_hz, high_hz)`` band against the sample rate; return it as floats.
+
+    Raises
+    ------
+    ValueError
+        Naming ``band`` and the allowed range ``0 <= low < high <= fs/2``.
+    """
+    if band is None:
+        return None
+    try:
+        lo, hi = (float(v) for v in band)
+    except (TypeError, ValueError):
+        raise ValueError(f'band: expected (low_hz, high_hz) or None, got {band!r}') from None
+    nyq = 0.5 * fs
+    if not (0.0 <= lo < hi <= nyq):
+        raise ValueError(f'band: ({lo:g}, {hi:g}) Hz is not inside 0 <= low < high <= fs/2 '
+                         f'= {nyq:g} Hz')
+    return lo, hi
+
+
+def prewhiten_spectrum(spectrum: np.ndarray) -> np.ndarray:
+    """Cepstrum pre-whitening of an rfft spectrum: ``X / |X|`` (zero bins stay zero)."""
+    mag = np.abs(spectrum)
+    out = np.zeros_like(spectrum)
+    nz = mag > 0
+    out[nz] = spectrum[nz] / mag[nz]
+    return out
+
+
+def cepstrum_prewhiten(x: np.ndarray) -> np.ndarray:
+    """Cepstrum pre-whitened copy of a real block (unit magnitude spectrum, same phases).
+
+    Parameters
+    ----------
+    x : array_like, shape (N,)
+        Signal block.
+
+    Returns
+    -------
+    numpy.ndarray, shape (N,)
+        Whitened block, dimensionless.
+    """
+    x = np.asarray(x, dtype=float)
+    return sfft.irfft(prewhiten_spectrum(sfft.rfft(x - x.mean())), n=x.size)
+
+
+def band_analytic_signal(spectrum: np.ndarray, n_samples: int, fs: float,
+                         band: tuple[float, float] | None) -> np.ndarray:
+    """Analytic signal of the band-passed block whose rfft is ``spectrum``.
+
+    ``band=None`` keeps every bin but DC.
+    """
+    lo, hi = (0.0, 0.5 * fs) if band is None else band
+    i0, i1 = band_bins(n_samples, fs, lo, hi)
+    full = np.zeros(n_samples, dtype=complex)
+    if i1 > i0:
+        taper = 0 if band is None else max(1, (i1 - i0) // 20)
+        full[i0:i1] = 2.0 * spectrum[i0:i1] * taper_weights(i1 - i0, taper)
+    return sfft.ifft(full)
+
+
+def ses_of_squared_envelope(env2: np.ndarray, fs: float) -> tuple[np.ndarray, np.ndarray]:
+    """Hann-windowed amplitude spectrum of a squared envelope (mean removed)."""
+    n = env2.size
+    w = np.hanning(n)
+    spec = sfft.rfft((env2 - env2.mean()) * w)
+    amp = 2.0 * np.abs(spec) / w.sum()
+    amp[0] = 0.0
+    return sfft.rfftfreq(n, 1.0 / fs), amp
+
+
+def squared_envelope_spectrum(x: np.ndarray, fs: float,
+                              band: tuple[float, float] | None = None,
+                              prewhiten: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """Squared envelope spectrum of a block, optionally of one band and pre-whitened.
+
+    Parameters
+    ----------
+    x : array_like, shape (N,)
+        Signal block, e.g. acceleration in m/s^2.
+    fs : float
+        Sample rate, Hz.
+    band : (float, float) or None
+        Band-pass ``(low_hz, high_hz)`` applied before demodulation; ``None`` = full band.
+    prewhiten : bool
+        Apply cepstrum pre-whitening first (:func:`cepstrum_prewhiten`).
+
+    Returns
+    -------
+    freqs_hz : numpy.ndarray, shape (N // 2 + 1,)
+        Frequency of each bin, Hz (resolution fs / N).
+    amplitude : numpy.ndarray, shape (N // 2 + 1,)
+        Amplitude of each squared-envelope component, (unit of x)^2 (dimensionless if
+        pre-whitened); DC is set to 0.
+
+    Raises
+    ------
+    ValueError
+        If ``x`` is not 1-D with at least 16 samples, ``fs`` is not positive, or ``band`` is
+        not inside ``[0, fs/2]``.
+
+    Examples
+    --------
+    A 3 kHz carrier amplitude-modulated at 100 Hz shows a line at 100 Hz:
+
+    >>> import numpy as np
+    >>> fs = 12000.0
+    >>> t = np.arange(12000) / fs
+    >>> x = (1 + 0.5 * np.cos(2 * np.pi * 100 * t)) * np.sin(2 * np.pi * 3000 * t)
+    >>> f, a = squared_envelope_spectrum(x, fs, band=(2000, 4000))
+    >>> float(f[np.argmax(a)])
+    100.0
+    """
+    x = np.asarray(x, dtype=float)
+    if x.ndim != 1 or x.size < 16:
+        raise ValueError(f'x: need a 1-D block of >= 16 samples, got shape {x.shape}')
+    if not fs > 0:
+        raise ValueError(f'fs: must be > 0 Hz, got {fs!r}')
+    band = check_band(band, fs)
+    spectrum = sfft.rfft(x - x.mean())
+    if prewhiten:
+        spectrum = prewhiten_spectrum(spectrum)
+    z = band_analytic_signal(spectrum, x.size, fs, band)
+    return ses_of_squared_envelope(np.abs(z) ** 2, fs)

@@ -1,0 +1,171 @@
+# Copyright 2026 The bearing_sim_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""Spectral kurtosis band selection: a 1/3-binary kurtogram computed in the frequency domain.
+
+The band tree is the one of Antoni's fast kurtogram: level ``k`` splits ``[0, fs/2]`` into
+``2**k`` bands, and the intermediate level ``k + log2(3) - 1`` into ``3 * 2**(k-1)`` bands. For
+each band the complex envelope is obtained directly from the FFT of the analysed window
+(an ideal band-pass with cosine-tapered edges, shifted to baseband and inverse-transformed with
+2x oversampling), and its spectral kurtosis is ``E|c|^4 / (E|c|^2)^2 - 2`` (0 for Gaussian
+noise, large for repetitive impulses). Antoni's version obtains the same complex envelopes with a
+quasi-analytic FIR filter bank and decimation; on a 1 s block the FFT route is simpler and just
+as fast, and gives the same band ranking up to filter-shape differences.
+
+References
+----------
+J. Antoni, "Fast computation of the kurtogram for the detection of transient faults",
+Mechanical Systems and Signal Processing 21 (2007) 108-124.
+J. Antoni, R. B. Randall, "The spectral kurtosis: application to the vibratory surveillance and
+diagnostics of rotating machines", MSSP 20 (2006) 308-331.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+
+import numpy as np
+from scipy import fft as sfft
+
+
+@dataclass(frozen=True)
+class BandChoice:
+    """The band a kurtogram selected.
+
+    Attributes
+    ----------
+    low_hz, high_hz : float
+        Band edges, Hz.
+    kurtosis : float
+        Spectral kurtosis of the band's complex envelope (dimensionless, 0 for Gaussian noise).
+    level : float
+        Kurtogram level (``log2`` of the number of bands; 1/3 levels are fractional).
+    """
+
+    low_hz: float
+    high_hz: float
+    kurtosis: float
+    level: float
+
+    @property
+    def centre_hz(self) -> float:
+        """Band centre, Hz."""
+        return 0.5 * (self.low_hz + self.high_hz)
+
+    @property
+    def bandwidth_hz(self) -> float:
+        """Band width, Hz."""
+        return self.high_hz - self.low_hz
+
+
+def band_counts(max_level: int) -> list[int]:
+    """Numbers of bands of the 1/3-binary tree up to ``max_level``: 1, 2, 3, 4, 6, 8, 12 ...
+
+    Parameters
+    ----------
+    max_level : int
+        Deepest binary level (``2**max_level`` bands), >= 0.
+    """
+    if max_level < 0:
+        raise ValueError(f'max_level: must be >= 0, got {max_level}')
+    counts = [1]
+    for k in range(1, max_level + 1):
+        if k >= 2:
+            counts.append(3 * 2 ** (k - 2))
+        counts.append(2 ** k)
+    return sorted(set(counts))
+
+
+def taper_weights(n: int, taper: int) -> np.ndarray:
+    """Weights of ``n`` spectral bins with raised-cosine ramps of ``taper`` bins at each edge."""
+    w = np.ones(n)
+    t = min(taper, n // 2)
+    if t > 0:
+        ramp = 0.5 - 0.5 * np.cos(np.pi * (np.arange(t) + 0.5) / t)
+        w[:t] = ramp
+        w[n - t:] = ramp[::-1]
+    return w
+
+
+def band_bins(n_samples: int, fs: float, low_hz: float, high_hz: float) -> tuple[int, int]:
+    """Index range ``[i0, i1)`` of the rfft bins of an ``n_samples`` block inside a band."""
+    df = fs / n_samples
+    n_bins = n_samples // 2 + 1
+    i0 = max(1, int(math.ceil(low_hz / df - 1e-9)))
+    i1 = min(n_bins, int(math.floor(high_hz / df + 1e-9)) + 1)
+    return i0, max(i0, i1)
+
+
+def _complex_envelope(spectrum: np.ndarray, i0: int, i1: int) -> np.ndarray:
+    """Baseband complex envelope of the rfft bins ``[i0, i1)``, oversampled 2x."""
+    seg = spectrum[i0:i1] * taper_weights(i1 - i0, max(1, (i1 - i0) // 20))
+    n = sfft.next_fast_len(2 * len(seg))
+    padded = np.zeros(n, dtype=complex)
+    padded[:len(seg)] = seg
+    return sfft.ifft(padded)
+
+
+def spectral_kurtosis_of_band(spectrum: np.ndarray, i0: int, i1: int) -> float:
+    """Spectral kurtosis ``E|c|^4 / (E|c|^2)^2 - 2`` of the complex envelope of bins [i0, i1)."""
+    if i1 - i0 < 4:
+        return float('nan')
+    c = _complex_envelope(spectrum, i0, i1)
+    p = np.abs(c) ** 2
+    m2 = float(np.mean(p))
+    if m2 <= 0.0:
+        return float('nan')
+    return float(np.mean(p * p) / (m2 * m2) - 2.0)
+
+
+def kurtogram(x: np.ndarray, fs: float, max_level: int = 5,
+              min_bandwidth_hz: float = 0.0) -> tuple[list[tuple[float, float, float, float]],
+                                                      BandChoice]:
+    """Compute the 1/3-binary kurtogram of a block and select the band of highest kurtosis.
+
+    Parameters
+    ----------
+    x : array_like, shape (N,)
+        Signal block (any unit; kurtosis is scale-free).
+    fs : float
+        Sample rate, Hz.
+    max_level : int
+        Deepest binary level; the narrowest band is ``fs / 2 / 2**max_level``.
+    min_bandwidth_hz : float
+        Bands narrower than this are not candidates (an envelope band must be wider than the
+        highest fault line to be analysed, or the lines fall outside the demodulated band).
+
+    Returns
+    -------
+    table : list of (level, low_hz, high_hz, kurtosis)
+        Every band evaluated.
+    best : BandChoice
+        The band with the highest kurtosis among the candidates (ties: the wider band).
+
+    Raises
+    ------
+    ValueError
+        If the block is too short or no band satisfies ``min_bandwidth_hz``.
+    """
+    x = np.asarray(x, dtype=float)
+    if x.ndim != 1 or x.size < 64:
+        raise ValueError(f'x: need a 1-D block of >= 64 samples, got shape {x.shape}')
+    spectrum = sfft.rfft(x - x.mean())
+    nyq = 0.5 * fs
+    table = []
+    best = None
+    for nb in band_counts(max_level):
+        width = nyq / nb
+        if width + 1e-9 < min_bandwidth_hz:
+            continue
+        level = math.log2(nb)
+        for b in range(nb):
+            lo, hi = b * width, (b + 1) * width
+            i0, i1 = band_bins(x.size, fs, lo, hi)
+            k = spectral_kurtosis_of_band(spectrum, i0, i1)
+            table.append((level, lo, hi, k))
+            if math.isfinite(k) and (best is None or k > best.kurtosis):
+                best = BandChoice(lo, hi, k, level)
+    if best is None:
+        raise ValueError(f'min_bandwidth_hz: {min_bandwidth_hz:g} Hz leaves no kurtogram band '
+                         f'(allowed: at most fs/2 = {nyq:g} Hz)')
+    return table, best

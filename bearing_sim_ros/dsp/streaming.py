@@ -1,0 +1,366 @@
+# Copyright 2026 The bearing_sim_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""Streaming envelope analysis: sliding window over stamped batches, per-hop alarm decisions.
+
+:class:`StreamingAnalyzer` takes the batches of ``vibration/accel`` as they come
+(``samples (N, 2)`` or ``(N,)``, stamp of the first sample in ns, sample rate), keeps the last
+``window_s`` of one axis and, every ``hop_s`` of signal, analyses the window
+(:func:`analyse_block`), updates one :class:`~.detection.AlarmStateMachine` per fault mode and
+returns a :class:`WindowResult`. Window boundaries are counted in samples from the stream start,
+so the results do not depend on how the stream was cut into batches.
+
+A batch whose stamp is not where the previous one ended (gap, overlap, out-of-order, changed
+sample rate) is never spliced on: the window is emptied, a :class:`StreamEvent` says why, and
+analysis restarts from that batch. Without a shaft speed no fault line is known, so the window
+is analysed (the spectrum is still produced) but no alarm is evaluated and the result says
+``trusted = False``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+import math
+
+import numpy as np
+from scipy import fft as sfft
+
+from .config import AnalyzerConfig
+from .detection import AlarmStateMachine, ModeDetection, detect_all
+from .envelope import band_analytic_signal, prewhiten_spectrum, ses_of_squared_envelope
+from .frequencies import MODES, FaultLine, fault_lines
+from .kurtogram import BandChoice, band_bins, kurtogram, spectral_kurtosis_of_band
+
+
+@dataclass(frozen=True)
+class BlockAnalysis:
+    """Result of :func:`analyse_block` on one window.
+
+    Attributes
+    ----------
+    freqs_hz, amplitude : numpy.ndarray
+        Squared envelope spectrum (full resolution, up to fs/2).
+    band : BandChoice
+        Demodulation band and its spectral kurtosis.
+    lines : dict
+        Mode -> :class:`~.frequencies.FaultLine` (empty without a shaft speed).
+    detections : dict
+        Mode -> :class:`~.detection.ModeDetection` (empty without a shaft speed).
+    """
+
+    freqs_hz: np.ndarray
+    amplitude: np.ndarray
+    band: BandChoice
+    lines: dict[str, FaultLine]
+    detections: dict[str, ModeDetection]
+
+
+def auto_min_bandwidth(config: AnalyzerConfig, lines: dict[str, FaultLine]) -> float:
+    """Narrowest kurtogram band that still holds the examined harmonics and sidebands, Hz."""
+    if config.kurtogram_min_bandwidth_hz > 0:
+        return config.kurtogram_min_bandwidth_hz
+    if not lines:
+        return 0.0
+    top = max(ln.fundamental_hz + ln.sideband_hz for ln in lines.values())
+    return (config.detector.harmonics + 0.5) * top
+
+
+def analyse_block(x: np.ndarray, fs: float, config: AnalyzerConfig,
+                  shaft_hz: float | None) -> BlockAnalysis:
+    """Select the band, demodulate and look for every fault mode in one block.
+
+    Parameters
+    ----------
+    x : array_like, shape (N,)
+        Acceleration block, m/s^2.
+    fs : float
+        Sample rate, Hz.
+    config : AnalyzerConfig
+        Band selection, pre-whitening and detector settings.
+    shaft_hz : float or None
+        Shaft frequency, Hz; ``None`` = unknown (no detection).
+
+    Returns
+    -------
+    BlockAnalysis
+
+    Raises
+    ------
+    ValueError
+        If a fixed band does not fit below fs/2 (names ``band.high_hz``).
+    """
+    x = np.asarray(x, dtype=float)
+    n = x.size
+    lines = fault_lines(config.geometry, shaft_hz) if shaft_hz else {}
+    spectrum = sfft.rfft(x - x.mean())
+    if config.prewhiten:
+        spectrum = prewhiten_spectrum(spectrum)
+    nyq = 0.5 * fs
+    if config.band_mode == 'fixed':
+        lo, hi = config.band
+        if not 0 <= lo < hi <= nyq:
+            raise ValueError(f'band.high_hz: fixed band {lo:g}..{hi:g} Hz does not fit below '
+                             f"fs/2 = {nyq:g} Hz at this stream's sample rate")
+        i0, i1 = band_bins(n, fs, lo, hi)
+        band = BandChoice(lo, hi, spectral_kurtosis_of_band(spectrum, i0, i1), float('nan'))
+    elif config.band_mode == 'full':
+        i0, i1 = band_bins(n, fs, 0.0, nyq)
+        band = BandChoice(0.0, nyq, spectral_kurtosis_of_band(spectrum, i0, i1), 0.0)
+    else:
+        min_bw = min(auto_min_bandwidth(config, lines), nyq)
+        # The kurtogram works on the (possibly pre-whitened) block itself.
+        xk = sfft.irfft(spectrum, n=n) if config.prewhiten else x
+        _, band = kurtogram(xk, fs, config.kurtogram_max_level, min_bw)
+    z = band_analytic_signal(spectrum, n, fs, (band.low_hz, band.high_hz))
+    freqs, amp = ses_of_squared_envelope(np.abs(z) ** 2, fs)
+    detections = detect_all(freqs, amp, lines, config.detector) if lines else {}
+    return BlockAnalysis(freqs, amp, band, lines, detections)
+
+
+@dataclass(frozen=True)
+class StreamEvent:
+    """Something in the stream that emptied the window.
+
+    Attributes
+    ----------
+    kind : str
+        ``'gap'`` (samples missing), ``'out_of_order'`` (stamp earlier than the end of the
+        previous batch: overlap, repeat or reordering), ``'rate_change'`` or ``'config'``.
+    stamp_ns : int
+        Stamp of the batch that started the new window.
+    expected_ns : int or None
+        Where the stream should have continued.
+    message : str
+        Human-readable explanation (what was expected, what came, how much is missing).
+    """
+
+    kind: str
+    stamp_ns: int
+    expected_ns: int | None
+    message: str
+
+
+@dataclass(frozen=True)
+class WindowResult:
+    """One analysed window (one hop).
+
+    Attributes
+    ----------
+    start_ns, end_ns : int
+        Stamps of the first sample and of the end of the window (last sample + 1/fs).
+    sample_rate : float
+        Hz.
+    freqs_hz, amplitude : numpy.ndarray
+        Squared envelope spectrum up to ``spectrum_max_hz``.
+    band : BandChoice
+        Demodulation band used.
+    shaft_hz : float or None
+        Shaft frequency used, Hz (None = unknown).
+    trusted : bool
+        False when no shaft speed was available: no alarm was evaluated.
+    detections : dict
+        Mode -> :class:`~.detection.ModeDetection` (empty if not trusted).
+    levels : dict
+        Mode -> alarm level after hysteresis (OK/WARN/ERROR as 0/1/2).
+    changed : tuple of str
+        Modes whose alarm level changed at this window.
+    """
+
+    start_ns: int
+    end_ns: int
+    sample_rate: float
+    freqs_hz: np.ndarray
+    amplitude: np.ndarray
+    band: BandChoice
+    shaft_hz: float | None
+    trusted: bool
+    detections: dict[str, ModeDetection]
+    levels: dict[str, int]
+    changed: tuple[str, ...]
+
+
+@dataclass
+class PushResult:
+    """What one :meth:`StreamingAnalyzer.push` produced: windows and stream events."""
+
+    windows: list[WindowResult] = field(default_factory=list)
+    events: list[StreamEvent] = field(default_factory=list)
+
+
+def _time_ns(start_ns: int, index: int, fs: float) -> int:
+    """Stamp of sample ``index`` of a stream from ``start_ns`` (as layout.sample_time_ns)."""
+    if float(fs).is_integer():
+        return start_ns + (index * 1_000_000_000) // int(fs)
+    return start_ns + int(math.floor(index * 1e9 / fs))
+
+
+class StreamingAnalyzer:
+    """Sliding-window envelope analyzer with per-mode alarm state machines.
+
+    Parameters
+    ----------
+    config : AnalyzerConfig, optional
+        Settings; defaults to ``AnalyzerConfig()`` (1 s window, 0.5 s hop, kurtogram band).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> a = StreamingAnalyzer()
+    >>> noise = np.random.default_rng(0).normal(size=(1200, 2))
+    >>> out = [a.push(noise, k * 100_000_000, 12000, shaft_hz=29.2) for k in range(10)]
+    >>> [len(o.windows) for o in out]
+    [0, 0, 0, 0, 0, 0, 0, 0, 0, 1]
+    """
+
+    def __init__(self, config: AnalyzerConfig | None = None):
+        self.config = config or AnalyzerConfig()
+        self.alarms = {m: AlarmStateMachine(self.config.raise_after, self.config.clear_after)
+                       for m in MODES}
+        self._clear_window()
+
+    def _clear_window(self) -> None:
+        self._start_ns: int | None = None
+        self._fs: float | None = None
+        self._count = 0
+        self._buf = np.zeros(0)
+        self._buf_start = 0
+        self._next_end = self.config.window_samples
+
+    @property
+    def levels(self) -> dict[str, int]:
+        """Current alarm level of every mode."""
+        return {m: sm.level for m, sm in self.alarms.items()}
+
+    @property
+    def buffered_samples(self) -> int:
+        """Samples received since the last reset."""
+        return self._count
+
+    def set_config(self, config: AnalyzerConfig) -> bool:
+        """Apply new settings; empty the window if its layout changed. Return True if it did.
+
+        Alarm levels are kept; new K/M apply to the next windows.
+        """
+        old = self.config
+        self.config = config
+        for sm in self.alarms.values():
+            sm.raise_after, sm.clear_after = config.raise_after, config.clear_after
+        layout_changed = (old.window_samples, old.hop_samples, old.channel) != (
+            config.window_samples, config.hop_samples, config.channel)
+        if layout_changed:
+            self._clear_window()
+        return layout_changed
+
+    def reset_alarms(self) -> None:
+        """Return every mode to OK."""
+        for sm in self.alarms.values():
+            sm.reset()
+
+    def _select(self, samples: np.ndarray) -> np.ndarray:
+        arr = np.asarray(samples)
+        if arr.ndim == 1:
+            x = arr
+        elif arr.ndim == 2 and arr.shape[1] in (1, 2):
+            x = arr[:, 0] if arr.shape[1] == 1 else arr[:, CHANNEL_INDEX[self.config.channel]]
+        else:
+            raise ValueError(f'samples: expected shape (N,), (N, 1) or (N, 2), got {arr.shape}')
+        if x.size == 0:
+            raise ValueError('samples: the batch is empty (N = 0)')
+        x = x.astype(float)
+        if not np.all(np.isfinite(x)):
+            raise ValueError('samples: the batch holds NaN or infinite values')
+        return x
+
+    def push(self, samples: np.ndarray, stamp_ns: int, sample_rate: float,
+             shaft_hz: float | None = None) -> PushResult:
+        """Add one batch; return the windows it completed and any stream events.
+
+        Parameters
+        ----------
+        samples : array_like, shape (N, 2), (N, 1) or (N,)
+            Acceleration, m/s^2 (columns x, y; ``config.channel`` picks one).
+        stamp_ns : int
+            Stamp of the first sample, ns.
+        sample_rate : float
+            Hz (> 0).
+        shaft_hz : float or None
+            Current shaft frequency, Hz; None or <= 0 = unknown.
+
+        Raises
+        ------
+        ValueError
+            On a bad batch (shape, NaN, rate); the analyzer's state is left untouched.
+        """
+        x = self._select(samples)
+        if not (isinstance(sample_rate, (int, float)) and math.isfinite(sample_rate)
+                and sample_rate > 0):
+            raise ValueError(f'sample_rate: must be a finite number > 0 Hz, got {sample_rate!r}')
+        if self.config.band_mode == 'fixed' and self.config.band[1] > 0.5 * sample_rate:
+            raise ValueError(f'band.high_hz: {self.config.band[1]:g} Hz is above fs/2 = '
+                             f'{0.5 * sample_rate:g} Hz of this stream')
+        if shaft_hz is not None and not (math.isfinite(shaft_hz) and shaft_hz > 0):
+            shaft_hz = None
+        stamp_ns = int(stamp_ns)
+        out = PushResult()
+        event = self._continuity(stamp_ns, float(sample_rate))
+        if event is not None:
+            out.events.append(event)
+            self._clear_window()
+        if self._start_ns is None:
+            self._start_ns, self._fs = stamp_ns, float(sample_rate)
+        self._buf = np.concatenate([self._buf, x])
+        self._count += x.size
+        cfg = self.config
+        w = cfg.window_samples
+        while self._next_end <= self._count:
+            lo = self._next_end - w - self._buf_start
+            block = self._buf[lo:lo + w]
+            out.windows.append(self._analyse(block, self._next_end, shaft_hz))
+            self._next_end += cfg.hop_samples
+        keep_from = max(self._buf_start, self._next_end - w)
+        self._buf = self._buf[keep_from - self._buf_start:]
+        self._buf_start = keep_from
+        return out
+
+    def _continuity(self, stamp_ns: int, fs: float) -> StreamEvent | None:
+        if self._start_ns is None:
+            return None
+        if fs != self._fs:
+            return StreamEvent('rate_change', stamp_ns, None,
+                               f'sample rate changed from {self._fs:g} Hz to {fs:g} Hz; '
+                               f'window reset')
+        expected = _time_ns(self._start_ns, self._count, fs)
+        tol = 0.5e9 / fs
+        delta = stamp_ns - expected
+        if abs(delta) <= tol:
+            return None
+        if delta > 0:
+            return StreamEvent('gap', stamp_ns, expected,
+                               f'gap of {delta / 1e9:.6f} s ({delta * fs / 1e9:.1f} samples at '
+                               f'{fs:g} Hz) before stamp {stamp_ns} ns (expected {expected} '
+                               f'ns); window reset, not spliced')
+        return StreamEvent('out_of_order', stamp_ns, expected,
+                           f'stamp {stamp_ns} ns is {-delta / 1e9:.6f} s earlier than the end '
+                           f'of the previous batch ({expected} ns): overlap or out-of-order '
+                           f'batch; window reset, not spliced')
+
+    def _analyse(self, block: np.ndarray, end_index: int, shaft_hz: float | None
+                 ) -> WindowResult:
+        cfg = self.config
+        fs = self._fs
+        res = analyse_block(block, fs, cfg, shaft_hz)
+        keep = res.freqs_hz <= cfg.spectrum_max_hz
+        changed = []
+        trusted = bool(res.detections)
+        if trusted:
+            for m, det in res.detections.items():
+                if self.alarms[m].update(det.level):
+                    changed.append(m)
+        return WindowResult(
+            start_ns=_time_ns(self._start_ns, end_index - cfg.window_samples, fs),
+            end_ns=_time_ns(self._start_ns, end_index, fs), sample_rate=fs,
+            freqs_hz=res.freqs_hz[keep], amplitude=res.amplitude[keep], band=res.band,
+            shaft_hz=shaft_hz, trusted=trusted, detections=res.detections,
+            levels=self.levels, changed=tuple(changed))
+
+
+CHANNEL_INDEX = {'x': 0, 'y': 1}
