@@ -18,11 +18,18 @@ from .detection import ERROR, OK, WARN, AlarmStateMachine, DetectorConfig
 from .envelope import cepstrum_prewhiten, squared_envelope_spectrum
 from .frequencies import MODE_LABELS, MODES, FaultLine, fault_lines
 from .kurtogram import BandChoice, kurtogram
-from .streaming import PushResult, StreamEvent, StreamingAnalyzer, WindowResult, analyse_block
+from .streaming import (
+    PushResult,
+    StreamEvent,
+    StreamingAnalyzer,
+    WindowResult,
+    analyse_block,
+    analyse_record,
+)
 
 __all__ = [
     'ERROR', 'MODES', 'MODE_LABELS', 'OK', 'WARN', 'AlarmStateMachine', 'AnalyzerConfig',
     'BandChoice', 'DetectorConfig', 'FaultLine', 'PushResult', 'StreamEvent',
-    'StreamingAnalyzer', 'WindowResult', 'analyse_block', 'cepstrum_prewhiten', 'fault_lines',
-    'kurtogram', 'squared_envelope_spectrum',
+    'StreamingAnalyzer', 'WindowResult', 'analyse_block', 'analyse_record', 'cepstrum_prewhiten',
+    'fault_lines', 'kurtogram', 'squared_envelope_spectrum',
 ]

@@ -5,7 +5,8 @@
 For each fault mode the fundamental is searched within ``+-tolerance`` of its kinematic value
 (slip moves every line by the same factor, so the search is a harmonic-sum search: the
 candidate fundamental ``f`` that maximises the summed floor-normalised amplitude at
-``f, 2f, ..., Hf`` wins). Each harmonic's peak is then read within a few bins of ``k f`` and
+``f, 2f, ..., Hf`` wins); the tolerance comes on top of the +-1 bin resolution of the spectrum.
+Each harmonic's peak is then read within +-1 bin of ``k f`` and
 compared with a robust local noise floor: the median of the spectrum over
 ``+-floor_halfwidth_hz`` around the harmonic, excluding the search interval itself. SNRs are
 amplitude ratios in dB, ``20 log10(peak / floor)``.
@@ -151,8 +152,8 @@ def _peak_near(freqs: np.ndarray, amp: np.ndarray, f: float, halfwidth: float
     """Largest bin within ``f +- halfwidth`` (>= 1 bin): its frequency (parabolic) and value."""
     df = freqs[1] - freqs[0]
     hw = max(halfwidth, df)
-    i0 = max(1, int(math.floor((f - hw) / df)))
-    i1 = min(len(amp) - 1, int(math.ceil((f + hw) / df)))
+    i0 = max(1, int(math.ceil((f - hw) / df - 1e-9)))
+    i1 = min(len(amp) - 1, int(math.floor((f + hw) / df + 1e-9)))
     if i1 < i0:
         return float('nan'), 0.0
     i = i0 + int(np.argmax(amp[i0:i1 + 1]))
@@ -213,7 +214,7 @@ def detect_mode(freqs: np.ndarray, amp: np.ndarray, line: FaultLine,
             peaks.append(HarmonicPeak(k, k * f0, float('nan'), 0.0, float('nan'),
                                       float('nan')))
             continue
-        fp, a = _peak_near(freqs, amp, k * f1, 1.5 * df)
+        fp, a = _peak_near(freqs, amp, k * f1, df)
         peaks.append(HarmonicPeak(k, k * f0, fp, a, floors[k], _snr_db(a, floors[k])))
     sb = float('nan')
     if line.sideband_hz > 0 and peaks and math.isfinite(peaks[0].floor):

@@ -364,3 +364,40 @@ class StreamingAnalyzer:
 
 
 CHANNEL_INDEX = {'x': 0, 'y': 1}
+
+
+def analyse_record(x: np.ndarray, fs: float, shaft_hz: float | None,
+                   config: AnalyzerConfig | None = None, batch_size: int | None = None,
+                   start_ns: int = 0) -> tuple[list[WindowResult], StreamingAnalyzer]:
+    """Run a whole record through a fresh :class:`StreamingAnalyzer`, as a stream would.
+
+    Parameters
+    ----------
+    x : array_like, shape (N,) or (N, 2)
+        Acceleration record, m/s^2.
+    fs : float
+        Sample rate, Hz.
+    shaft_hz : float or None
+        Shaft frequency, Hz (constant over the record).
+    config : AnalyzerConfig, optional
+        Analyzer settings.
+    batch_size : int, optional
+        Samples per pushed batch (default: a tenth of a second).
+    start_ns : int
+        Stamp of the first sample, ns.
+
+    Returns
+    -------
+    windows : list of WindowResult
+        Every analysed window, in order.
+    analyzer : StreamingAnalyzer
+        The analyzer after the record (final alarm levels in ``analyzer.levels``).
+    """
+    x = np.asarray(x)
+    analyzer = StreamingAnalyzer(config)
+    step = batch_size or max(1, int(round(fs / 10)))
+    windows: list[WindowResult] = []
+    for i in range(0, x.shape[0], step):
+        stamp = _time_ns(start_ns, i, fs)
+        windows.extend(analyzer.push(x[i:i + step], stamp, fs, shaft_hz).windows)
+    return windows, analyzer

@@ -1,0 +1,99 @@
+# Copyright 2026 The bearing_sim_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""Squared envelope spectrum, cepstrum pre-whitening and kurtogram band selection."""
+
+import numpy as np
+import pytest
+
+from bearing_sim_ros.dsp.config import AnalyzerConfig
+from bearing_sim_ros.dsp.detection import detect_all
+from bearing_sim_ros.dsp.envelope import cepstrum_prewhiten, squared_envelope_spectrum
+from bearing_sim_ros.dsp.frequencies import fault_lines
+from bearing_sim_ros.dsp.kurtogram import band_counts, kurtogram
+from bearing_sim_ros.dsp.synthetic import fault_signal
+from bearing_sim_ros.model.geometry import SKF_6205
+
+FS = 12000.0
+
+
+def test_ses_of_am_carrier_reads_modulation_frequency_and_depth():
+    t = np.arange(12000) / FS
+    m = 0.3
+    x = (1 + m * np.cos(2 * np.pi * 87 * t)) * np.sin(2 * np.pi * 3000 * t)
+    f, a = squared_envelope_spectrum(x, FS, band=(2500, 3500))
+    assert f[1] - f[0] == pytest.approx(1.0)
+    assert f[np.argmax(a)] == pytest.approx(87.0)
+    # |z|^2 = (1 + m cos)^2 -> component 2m at 87 Hz (m^2/2 at 174 Hz).
+    assert a[87] == pytest.approx(2 * m, rel=0.02)
+    assert a[174] == pytest.approx(m * m / 2, rel=0.05)
+    # Outside the band the carrier is gone: a band away from 3 kHz has no 87 Hz line.
+    f2, a2 = squared_envelope_spectrum(x, FS, band=(4000, 5000))
+    assert a2[87] < 1e-6 * a[87]
+
+
+def test_full_band_ses_shape():
+    x = np.random.default_rng(1).normal(size=5000)
+    f, a = squared_envelope_spectrum(x, FS)
+    assert f.shape == a.shape == (2501,)
+    assert f[-1] == pytest.approx(FS / 2)
+    assert a[0] == 0.0 and np.all(a >= 0)
+
+
+@pytest.mark.parametrize('band, match', [((3000, 2000), 'band'), ((0, 7000), 'band'),
+                                         ((-1, 100), 'band'), ('ab', 'band')])
+def test_bad_band_is_refused_with_its_range(band, match):
+    with pytest.raises(ValueError, match=match) as err:
+        squared_envelope_spectrum(np.zeros(1000), FS, band=band)
+    assert 'fs/2' in str(err.value) or 'expected' in str(err.value)
+
+
+def test_short_or_2d_input_is_refused():
+    with pytest.raises(ValueError, match='x:'):
+        squared_envelope_spectrum(np.zeros(8), FS)
+    with pytest.raises(ValueError, match='x:'):
+        squared_envelope_spectrum(np.zeros((100, 2)), FS)
+
+
+def test_cepstrum_prewhitening_flattens_the_spectrum():
+    x = fault_signal('outer', FS, 1.0, 29.0, shaft_harmonics=5.0, seed=3)
+    w = cepstrum_prewhiten(x)
+    mag = np.abs(np.fft.rfft(w))[1:-1]
+    assert mag == pytest.approx(np.ones_like(mag), rel=1e-6)
+
+
+def test_prewhitening_recovers_a_fault_masked_by_shaft_lines():
+    """Strong shaft harmonics mask an outer-race fault in the full-band SES; CPW unmasks it."""
+    shaft = 29.0
+    x = fault_signal('outer', FS, 1.0, shaft, impulse_amplitude=1.0, noise_std=0.3,
+                     shaft_harmonics=40.0, seed=4)
+    lines = fault_lines(SKF_6205, shaft)
+    cfg = AnalyzerConfig().detector
+    plain = detect_all(*squared_envelope_spectrum(x, FS), lines, cfg)
+    white = detect_all(*squared_envelope_spectrum(x, FS, prewhiten=True), lines, cfg)
+    assert plain['outer'].level == 0
+    assert white['outer'].level > 0
+    assert white['outer'].snr_db > plain['outer'].snr_db + 10
+
+
+def test_band_counts_are_the_one_third_binary_tree():
+    assert band_counts(4) == [1, 2, 3, 4, 6, 8, 12, 16]
+
+
+@pytest.mark.parametrize('resonance', [1700.0, 4600.0])
+def test_kurtogram_selects_the_resonance_band(resonance):
+    x = fault_signal('outer', FS, 1.0, 29.0, resonance_hz=resonance, damping=0.03,
+                     impulse_amplitude=2.0, noise_std=0.5, seed=5)
+    table, best = kurtogram(x, FS, max_level=5, min_bandwidth_hz=500.0)
+    assert best.low_hz <= resonance <= best.high_hz
+    assert best.bandwidth_hz >= 500.0
+    assert all(hi - lo >= 500.0 for _, lo, hi, _ in table)
+    # Gaussian noise: the best band's kurtosis is near 0 (max over ~40 bands: ~0.1-0.2).
+    noise = np.random.default_rng(0).normal(size=12000)
+    noise_best = kurtogram(noise, FS, 5, 500.0)[1].kurtosis
+    assert noise_best < 0.25
+    assert best.kurtosis > 2 * noise_best
+
+
+def test_kurtogram_refuses_impossible_min_bandwidth():
+    with pytest.raises(ValueError, match='min_bandwidth_hz'):
+        kurtogram(np.random.default_rng(0).normal(size=1000), FS, 3, 7000.0)
