@@ -119,7 +119,7 @@ SPECS: tuple[ParamSpec, ...] = (
     _p('defect.location', 'none', 'Local defect: none, outer race, inner race or one ball',
        choices=DEFECT_LOCATIONS, live=True),
     _p('defect.width', 0.1778e-3, 'Defect width B in the rolling direction (eq. 8-9)', 'm',
-       0.0, 7.94e-3, low_open=True, live=True),
+       0.0, 0.2, low_open=True, live=True),
     _p('defect.depth', 0.1778e-3, 'Defect depth; limits the additional displacement of eq. 8',
        'm', 0.0, 5e-3, low_open=True, live=True),
     _p('defect.angle_deg', 180.0, "Defect position from +y (12 o'clock): outer race fixed "
@@ -158,7 +158,7 @@ SPECS: tuple[ParamSpec, ...] = (
     _p('lubricant.pressure_viscosity', 2e-8, 'Pressure-viscosity coefficient alpha', '1/Pa',
        1e-9, 1e-7),
     _p('lubricant.density', 870.0, 'Lubricant density', 'kg/m^3', 500.0, 1500.0),
-    _p('lubricant.ball_drag_coefficient', 3.0, 'Effective drag coefficient of a ball moving '
+    _p('lubricant.ball_drag_coefficient', 2.0, 'Effective drag coefficient of a ball moving '
        'through the oil/air mixture (churning; sets the cage drag, hence the slip level)', '',
        0.0, 100.0),
     _p('lubricant.traction_max', 0.02, 'Limiting traction coefficient of eq. 34', '',
@@ -166,13 +166,13 @@ SPECS: tuple[ParamSpec, ...] = (
     _p('lubricant.traction_slope', 0.4, 'Initial slope of the traction curve d mu / d v '
        '(eq. 34 made continuous)', 's/m', 0.01, 100.0),
     # Sensor path (live).
-    _p('sensor.resonance_hz', 3000.0, 'Housing resonance excited by defect impacts', 'Hz',
+    _p('sensor.resonance_hz', 5000.0, 'Housing resonance excited by defect impacts', 'Hz',
        10.0, 100000.0, live=True),
     _p('sensor.resonance_damping', 0.05, 'Damping ratio of the housing resonance', '',
        0.001, 1.0, live=True),
     _p('sensor.resonance_gain', 4.0, 'Peak gain of the resonance path (0 = off)', '',
        0.0, 1000.0, live=True),
-    _p('noise.accel_std', 0.02, 'Standard deviation of white measurement noise', 'm/s^2',
+    _p('noise.accel_std', 0.05, 'Standard deviation of white measurement noise', 'm/s^2',
        0.0, 100.0, live=True),
     _p('seed', 0, 'Seed of the measurement noise (same seed + params = same output)', '',
        0, 2**31 - 1),
