@@ -1,0 +1,302 @@
+# Copyright 2026 The bearing_sim_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The ``envelope_analyzer`` node: envelope spectrum and defect alarms from vibration/accel.
+
+Thin wiring of :class:`bearing_sim_ros.dsp.streaming.StreamingAnalyzer` to ROS:
+
+- subscribes ``vibration/accel`` (PointCloud2 batches, DESIGN.md layout) and
+  ``vibration/shaft_speed`` (std_msgs/Float64, rad/s);
+- publishes ``vibration/envelope_spectrum`` (PointCloud2: frequency, amplitude) every hop,
+  ``/diagnostics`` (one DiagnosticStatus per fault mode plus one for the input stream) every hop
+  and whenever the input is rejected, reset or stale, and ``vibration/alarms`` (a snapshot of the
+  four mode statuses on every alarm change; transient-local, so a late joiner gets the current
+  state).
+
+Without a shaft speed (no recent ``vibration/shaft_speed`` and ``speed_fallback_rpm`` = 0) no
+fault line is known: the mode statuses are STALE with a message saying the alarm is not
+evaluated. All topic names are relative, so a namespace per bearing works.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+import numpy as np
+from rcl_interfaces.msg import (
+    FloatingPointRange,
+    IntegerRange,
+    ParameterDescriptor,
+    SetParametersResult,
+)
+import rclpy
+from rclpy.exceptions import InvalidParameterValueException
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import PointCloud2, PointField
+from std_msgs.msg import Float64
+
+from bearing_sim_ros.bag import layout
+from bearing_sim_ros.dsp import config as dsp_config
+from bearing_sim_ros.dsp.frequencies import MODE_LABELS, MODES
+from bearing_sim_ros.dsp.streaming import StreamingAnalyzer, WindowResult
+from bearing_sim_ros.model.params import ParameterError
+
+LEVELS = (DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR)
+LEVEL_TEXT = {DiagnosticStatus.OK: 'OK', DiagnosticStatus.WARN: 'WARN',
+              DiagnosticStatus.ERROR: 'ERROR', DiagnosticStatus.STALE: 'STALE'}
+
+
+def descriptor(spec) -> ParameterDescriptor:
+    """ROS parameter descriptor (description with unit and range, numeric range) of a spec."""
+    unit = f' [{spec.unit}]' if spec.unit else ''
+    d = ParameterDescriptor(name=spec.name,
+                            description=f'{spec.description}{unit}; {spec.range_text()}')
+    if spec.kind is float and spec.low is not None and spec.high is not None:
+        d.floating_point_range = [FloatingPointRange(from_value=float(spec.low),
+                                                     to_value=float(spec.high), step=0.0)]
+    elif spec.kind is int and spec.low is not None and spec.high is not None:
+        d.integer_range = [IntegerRange(from_value=int(spec.low), to_value=int(spec.high),
+                                        step=0)]
+    return d
+
+
+def _kv(key: str, value) -> KeyValue:
+    if isinstance(value, float):
+        value = 'nan' if not math.isfinite(value) else f'{value:.3f}'
+    return KeyValue(key=key, value=str(value))
+
+
+class EnvelopeAnalyzer(Node):
+    """Envelope analysis of ``vibration/accel`` with debounced per-mode alarms."""
+
+    def __init__(self, **kwargs):
+        super().__init__('envelope_analyzer', **kwargs)
+        for spec in dsp_config.SPECS.values():
+            self.declare_parameter(spec.name, spec.default, descriptor(spec))
+        values = {n: self.get_parameter(n).value for n in dsp_config.SPECS}
+        self._params = dsp_config.validate(values)  # ParameterError names the bad one
+        self._analyzer = StreamingAnalyzer(dsp_config.AnalyzerConfig.from_params(self._params))
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+
+        self._speed_rad_s: float | None = None
+        self._speed_time = 0.0
+        self._last_input = time.monotonic()
+        self._statuses = {m: self._mode_status(m, DiagnosticStatus.STALE,
+                                               'waiting for vibration/accel') for m in MODES}
+        self._input_level = DiagnosticStatus.OK
+        self._input_message = 'waiting for vibration/accel'
+        self._counts = {'batches': 0, 'rejected': 0, 'resets': 0, 'windows': 0}
+        self._last_levels = {m: DiagnosticStatus.STALE for m in MODES}
+
+        latched = QoSProfile(depth=len(MODES), reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        self._spectrum_pub = self.create_publisher(PointCloud2, 'vibration/envelope_spectrum', 10)
+        self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self._alarm_pub = self.create_publisher(DiagnosticStatus, 'vibration/alarms', latched)
+        self.create_subscription(PointCloud2, 'vibration/accel', self._on_accel, 50)
+        self.create_subscription(Float64, 'vibration/shaft_speed', self._on_speed, 10)
+        self.create_timer(0.5, self._on_timer)
+        self._publish_alarms(changed=())
+
+    @property
+    def stats(self) -> dict[str, int]:
+        """Counters: batches received, rejected, window resets, windows analysed."""
+        return dict(self._counts)
+
+    # Parameters ------------------------------------------------------------------------------
+
+    def _on_set_parameters(self, params) -> SetParametersResult:
+        try:
+            new = dsp_config.validate({p.name: p.value for p in params}, self._params)
+            cfg = dsp_config.AnalyzerConfig.from_params(new)
+        except ParameterError as err:
+            return SetParametersResult(successful=False, reason=str(err))
+        self._params = new
+        if self._analyzer.set_config(cfg):
+            self._report_reset('config', 'window layout changed by a parameter update')
+        return SetParametersResult(successful=True)
+
+    # Inputs -----------------------------------------------------------------------------------
+
+    def _on_speed(self, msg: Float64) -> None:
+        w = float(msg.data)
+        if not (math.isfinite(w) and w > 0.0):
+            self.get_logger().warn(f'vibration/shaft_speed: ignoring {w!r} rad/s (need a finite '
+                                   'value > 0)', throttle_duration_sec=5.0)
+            return
+        self._speed_rad_s, self._speed_time = w, time.monotonic()
+
+    def _shaft(self) -> tuple[float | None, str]:
+        """Shaft frequency in Hz and where it came from (topic, parameter, none)."""
+        fresh = time.monotonic() - self._speed_time <= self._params['speed_timeout_s']
+        if self._speed_rad_s is not None and fresh:
+            return self._speed_rad_s / (2 * math.pi), 'vibration/shaft_speed'
+        rpm = self._params['speed_fallback_rpm']
+        if rpm > 0:
+            return rpm / 60.0, 'parameter speed_fallback_rpm'
+        return None, 'none'
+
+    def _on_accel(self, msg: PointCloud2) -> None:
+        self._counts['batches'] += 1
+        try:
+            samples = layout.decode_points(msg, layout.ACCEL_FIELDS)
+        except (layout.LayoutError, ValueError, TypeError, AttributeError) as err:
+            self._reject(f'batch layout: {err}')
+            return
+        shaft_hz, source = self._shaft()
+        try:
+            out = self._analyzer.push(samples, layout.stamp_ns(msg.header.stamp),
+                                      self._params['sample_rate'], shaft_hz)
+        except ValueError as err:
+            self._reject(str(err))
+            return
+        self._last_input = time.monotonic()
+        self._input_level = DiagnosticStatus.OK
+        self._input_message = (f'receiving: {self._analyzer.buffered_samples} samples in the '
+                               f'window since the last reset')
+        for ev in out.events:
+            self._report_reset(ev.kind, ev.message)
+        for w in out.windows:
+            self._publish_window(w, msg.header.frame_id, source)
+
+    # Outputs ----------------------------------------------------------------------------------
+
+    def _reject(self, reason: str) -> None:
+        self._counts['rejected'] += 1
+        self._input_level = DiagnosticStatus.WARN
+        self._input_message = f'rejected batch: {reason}'
+        self.get_logger().warn(f'vibration/accel: rejected batch: {reason}',
+                               throttle_duration_sec=1.0)
+        self._publish_diagnostics(self.get_clock().now().to_msg())
+
+    def _report_reset(self, kind: str, message: str) -> None:
+        self._counts['resets'] += 1
+        self._input_level = DiagnosticStatus.WARN
+        self._input_message = f'window reset ({kind}): {message}'
+        self.get_logger().warn(f'vibration/accel: window reset ({kind}): {message}')
+        self._publish_diagnostics(self.get_clock().now().to_msg())
+
+    def _mode_status(self, mode: str, level: bytes, message: str, values=()) -> DiagnosticStatus:
+        return DiagnosticStatus(level=level, name=f'{self.get_fully_qualified_name()}: '
+                                f'{MODE_LABELS[mode]}', message=message,
+                                hardware_id=self.get_fully_qualified_name(), values=list(values))
+
+    def _publish_window(self, w: WindowResult, frame_id: str, source: str) -> None:
+        self._counts['windows'] += 1
+        stamp = layout.split_ns(w.end_ns)
+        cloud = PointCloud2()
+        cloud.header.stamp.sec, cloud.header.stamp.nanosec = stamp
+        cloud.header.frame_id = frame_id
+        cloud.height, cloud.width = 1, int(w.freqs_hz.size)
+        cloud.fields = [PointField(name=f.name, offset=f.offset, datatype=f.datatype,
+                                   count=f.count)
+                        for f in layout.field_specs(layout.SPECTRUM_FIELDS)]
+        cloud.is_bigendian, cloud.is_dense = False, True
+        cloud.point_step = 4 * len(layout.SPECTRUM_FIELDS)
+        cloud.row_step = cloud.point_step * cloud.width
+        cloud.data = layout.encode_points(np.column_stack([w.freqs_hz, w.amplitude]))
+        self._spectrum_pub.publish(cloud)
+
+        shaft = 'nan' if w.shaft_hz is None else f'{w.shaft_hz:.3f}'
+        band = f'{w.band.low_hz:.0f}..{w.band.high_hz:.0f}'
+        for m in MODES:
+            common = [_kv('shaft_hz', shaft), _kv('speed_source', source), _kv('band_hz', band),
+                      _kv('band_kurtosis', float(w.band.kurtosis))]
+            if not w.trusted:
+                self._statuses[m] = self._mode_status(
+                    m, DiagnosticStatus.STALE,
+                    'alarm not evaluated: no shaft speed (vibration/shaft_speed silent for '
+                    f'speed_timeout_s = {self._params["speed_timeout_s"]:g} s and '
+                    'speed_fallback_rpm = 0); fault frequencies unknown',
+                    [_kv('expected_hz', 'nan'), _kv('peak_hz', 'nan'), _kv('snr_db', 'nan'),
+                     _kv('harmonics', '0'), *common, _kv('trusted', 'false')])
+                continue
+            d = w.detections[m]
+            level = LEVELS[w.levels[m]]
+            harm = ', '.join(f'{p.order}x {p.peak_hz:.1f} Hz {p.snr_db:.1f} dB'
+                             + (f' (explained by {p.explained_by})' if p.explained_by else '')
+                             for p in d.peaks)
+            msg = (f'{LEVEL_TEXT[level]}: {MODE_LABELS[m]} line {d.expected_hz:.2f} Hz, '
+                   f'{d.snr_db:.1f} dB over the floor, {d.detected_harmonics}/{len(d.peaks)} '
+                   f'harmonics above {self._params["detect.warn_db"]:g} dB')
+            self._statuses[m] = self._mode_status(m, level, msg, [
+                _kv('expected_hz', d.expected_hz), _kv('peak_hz', d.peak_hz),
+                _kv('snr_db', d.snr_db), _kv('harmonics', d.detected_harmonics),
+                _kv('harmonic_lines', harm), _kv('sideband_snr_db', d.sideband_snr_db),
+                _kv('window_level', LEVEL_TEXT[LEVELS[d.level]]), *common,
+                _kv('trusted', 'true')])
+        self._publish_diagnostics(cloud.header.stamp)
+        self._publish_alarms_if_changed()
+
+    def _input_status(self) -> DiagnosticStatus:
+        values = [_kv(k, v) for k, v in self._counts.items()]
+        values.append(_kv('buffered_samples', self._analyzer.buffered_samples))
+        return DiagnosticStatus(level=self._input_level,
+                                name=f'{self.get_fully_qualified_name()}: input',
+                                message=self._input_message,
+                                hardware_id=self.get_fully_qualified_name(), values=values)
+
+    def _publish_diagnostics(self, stamp) -> None:
+        arr = DiagnosticArray()
+        arr.header.stamp = stamp
+        arr.status = [self._statuses[m] for m in MODES] + [self._input_status()]
+        self._diag_pub.publish(arr)
+
+    def _publish_alarms_if_changed(self) -> None:
+        changed = tuple(m for m in MODES if self._statuses[m].level != self._last_levels[m])
+        if changed:
+            self._publish_alarms(changed)
+
+    def _publish_alarms(self, changed) -> None:
+        """Publish all four mode statuses (a snapshot) after a change, changed ones flagged."""
+        for m in MODES:
+            st = self._statuses[m]
+            snap = DiagnosticStatus(level=st.level, name=st.name, message=st.message,
+                                    hardware_id=st.hardware_id,
+                                    values=[*st.values, _kv('changed', str(m in changed).lower()),
+                                            _kv('previous_level',
+                                                LEVEL_TEXT[self._last_levels[m]])])
+            self._alarm_pub.publish(snap)
+            if m in changed:
+                self.get_logger().info(f'alarm {MODE_LABELS[m]}: '
+                                       f'{LEVEL_TEXT[self._last_levels[m]]} -> '
+                                       f'{LEVEL_TEXT[st.level]} ({st.message})')
+            self._last_levels[m] = st.level
+
+    def _on_timer(self) -> None:
+        idle = time.monotonic() - self._last_input
+        if idle <= self._params['stale_timeout_s']:
+            return
+        msg = (f'no vibration/accel for {idle:.1f} s (stale_timeout_s = '
+               f'{self._params["stale_timeout_s"]:g} s)')
+        for m in MODES:
+            self._statuses[m] = self._mode_status(m, DiagnosticStatus.STALE, msg)
+        self._input_level, self._input_message = DiagnosticStatus.STALE, msg
+        self._publish_diagnostics(self.get_clock().now().to_msg())
+        self._publish_alarms_if_changed()
+
+
+def main(args=None) -> None:
+    """Run the node until SIGINT/SIGTERM."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = EnvelopeAnalyzer()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except (ParameterError, InvalidParameterValueException) as err:
+        print(f'envelope_analyzer: invalid parameter: {err}', file=sys.stderr, flush=True)
+        raise SystemExit(2) from None
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()

@@ -1,0 +1,284 @@
+# Copyright 2026 The bearing_sim_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The envelope_analyzer node: alarms on /diagnostics and vibration/alarms, bad input, STALE."""
+
+import signal
+
+import numpy as np
+import pytest
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+from bearing_sim_ros.bag import layout
+from bearing_sim_ros.dsp.synthetic import fault_signal
+
+pytestmark = pytest.mark.ros
+
+FS = 12000
+BATCH = 1200
+SHAFT_RPM = 1750.0
+T0 = 1_000_000_000_000  # stamp of the first sample, ns
+
+
+def make_cloud(samples, stamp_ns, *, names=layout.ACCEL_FIELDS, bigendian=False, height=1,
+               data=None, frame_id='bearing_housing'):
+    from sensor_msgs.msg import PointCloud2, PointField
+
+    msg = PointCloud2()
+    msg.header.stamp.sec, msg.header.stamp.nanosec = layout.split_ns(stamp_ns)
+    msg.header.frame_id = frame_id
+    msg.fields = [PointField(name=f.name, offset=f.offset, datatype=f.datatype, count=f.count)
+                  for f in layout.field_specs(names)]
+    msg.height = height
+    msg.width = samples.shape[0] // height
+    msg.point_step = 4 * len(names)
+    msg.row_step = msg.point_step * msg.width
+    msg.is_bigendian = bigendian
+    msg.is_dense = True
+    msg.data = layout.encode_points(samples) if data is None else data
+    return msg
+
+
+class Rig:
+    """The analyzer node plus a peer node that feeds it and records its outputs."""
+
+    def __init__(self, ros, overrides=(), namespace='/rig'):
+        from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+        from sensor_msgs.msg import PointCloud2
+        from std_msgs.msg import Float64
+
+        from bearing_sim_ros.nodes.envelope_analyzer import EnvelopeAnalyzer
+
+        self.ros = ros
+        self.node = ros.add(EnvelopeAnalyzer(
+            context=ros.context, namespace=namespace,
+            parameter_overrides=[Parameter(k, value=v) for k, v in dict(overrides).items()]))
+        peer = ros.node('peer', namespace=namespace)
+        self.peer = peer
+        self.accel = peer.create_publisher(PointCloud2, 'vibration/accel', 50)
+        self.speed = peer.create_publisher(Float64, 'vibration/shaft_speed', 10)
+        self.diag, self.alarms, self.spectra = [], [], []
+        peer.create_subscription(DiagnosticArray, '/diagnostics', self.diag.append, 100)
+        peer.create_subscription(PointCloud2, 'vibration/envelope_spectrum',
+                                 self.spectra.append, 100)
+        peer.create_subscription(DiagnosticStatus, 'vibration/alarms', self.alarms.append,
+                                 self.latched())
+        self.Float64 = Float64
+        assert ros.spin_until(lambda: self.accel.get_subscription_count() > 0
+                              and len(self.alarms) >= 4, 10.0)
+
+    @staticmethod
+    def latched():
+        return QoSProfile(depth=4, reliability=ReliabilityPolicy.RELIABLE,
+                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+    def send(self, msg, speed_rpm=SHAFT_RPM):
+        n = self.node.stats['batches']
+        if speed_rpm is not None:
+            self.speed.publish(self.Float64(data=speed_rpm * 2 * np.pi / 60))
+        self.accel.publish(msg)
+        assert self.ros.spin_until(lambda: self.node.stats['batches'] > n, 5.0)
+
+    def stream(self, x, first_batch=0, speed_rpm=SHAFT_RPM):
+        for k in range(x.shape[0] // BATCH):
+            stamp = layout.sample_time_ns(T0, (first_batch + k) * BATCH, FS)
+            self.send(make_cloud(x[k * BATCH:(k + 1) * BATCH], stamp), speed_rpm)
+        self.ros.spin_for(0.2)
+
+    def statuses(self, suffix):
+        return [s for arr in self.diag for s in arr.status if s.name.endswith(suffix)]
+
+
+def signal_2ch(mode, seconds, seed=0):
+    x = fault_signal(mode, FS, seconds, SHAFT_RPM / 60, impulse_amplitude=1.0, noise_std=0.5,
+                     seed=seed)
+    return np.column_stack([0.3 * x, x])
+
+
+def values(status):
+    return {kv.key: kv.value for kv in status.values}
+
+
+def test_outer_fault_raises_the_outer_alarm_only(ros):
+    from diagnostic_msgs.msg import DiagnosticStatus
+
+    rig = Rig(ros)
+    assert {a.level for a in rig.alarms} == {DiagnosticStatus.STALE}  # initial snapshot
+    rig.stream(signal_2ch('outer', 6.0))
+    assert rig.node.stats['windows'] == 11
+    # /diagnostics: 4 modes + input per array, every hop.
+    last = rig.diag[-1]
+    names = [s.name for s in last.status]
+    assert names == ['/rig/envelope_analyzer: ' + n for n in
+                     ('outer race', 'inner race', 'ball', 'cage', 'input')]
+    levels = {s.name.split(': ')[1]: s.level for s in last.status}
+    assert levels['outer race'] in (DiagnosticStatus.WARN, DiagnosticStatus.ERROR)
+    assert {levels[m] for m in ('inner race', 'ball', 'cage')} == {DiagnosticStatus.OK}
+    kv = values(last.status[0])
+    assert {'expected_hz', 'peak_hz', 'snr_db', 'harmonics', 'shaft_hz'} <= set(kv)
+    assert float(kv['shaft_hz']) == pytest.approx(SHAFT_RPM / 60, abs=1e-3)
+    assert float(kv['expected_hz']) == pytest.approx(3.5848 * SHAFT_RPM / 60, rel=1e-3)
+    assert float(kv['peak_hz']) == pytest.approx(float(kv['expected_hz']), rel=0.02)
+    assert float(kv['snr_db']) > 12.0 and int(kv['harmonics']) >= 2
+    assert kv['speed_source'] == 'vibration/shaft_speed'
+    # vibration/alarms: a change snapshot where the outer race was raised, nothing else.
+    raised = [a for a in rig.alarms if values(a)['changed'] == 'true'
+              and a.level in (DiagnosticStatus.WARN, DiagnosticStatus.ERROR)]
+    assert raised and all(a.name.endswith('outer race') for a in raised)
+    # Spectrum: decodable, 1 Hz resolution, stamp = end of the window.
+    assert len(rig.spectra) == 11
+    sp = layout.decode_points(rig.spectra[0], layout.SPECTRUM_FIELDS)
+    assert sp[1, 0] - sp[0, 0] == pytest.approx(1.0)
+    assert layout.stamp_ns(rig.spectra[0].header.stamp) == T0 + 1_000_000_000
+    assert rig.spectra[0].header.frame_id == 'bearing_housing'
+    # A late joiner gets the current state of all four modes.
+    late = []
+    from diagnostic_msgs.msg import DiagnosticStatus as Status
+    rig.peer.create_subscription(Status, 'vibration/alarms', late.append, Rig.latched())
+    assert ros.spin_until(lambda: len(late) >= 4, 10.0)
+    now = {s.name.split(': ')[1]: s.level for s in late[-4:]}
+    assert now['outer race'] == levels['outer race']
+    assert {now[m] for m in ('inner race', 'ball', 'cage')} == {DiagnosticStatus.OK}
+
+
+def test_inner_fault_with_parameter_speed_raises_inner_only(ros):
+    from diagnostic_msgs.msg import DiagnosticStatus
+
+    rig = Rig(ros, {'speed_fallback_rpm': SHAFT_RPM})
+    rig.stream(signal_2ch('inner', 4.0, seed=1), speed_rpm=None)
+    last = {s.name.split(': ')[1]: s for s in rig.diag[-1].status}
+    assert last['inner race'].level in (DiagnosticStatus.WARN, DiagnosticStatus.ERROR)
+    assert {last[m].level for m in ('outer race', 'ball', 'cage')} == {DiagnosticStatus.OK}
+    assert values(last['inner race'])['speed_source'] == 'parameter speed_fallback_rpm'
+
+
+def test_without_speed_source_status_says_alarms_are_not_evaluated(ros):
+    from diagnostic_msgs.msg import DiagnosticStatus
+
+    rig = Rig(ros)
+    rig.stream(signal_2ch('outer', 2.0), speed_rpm=None)
+    assert rig.node.stats['windows'] == 3 and len(rig.spectra) == 3
+    modes = rig.diag[-1].status[:4]
+    assert {s.level for s in modes} == {DiagnosticStatus.STALE}
+    assert all('no shaft speed' in s.message and 'speed_fallback_rpm' in s.message
+               for s in modes)
+    assert values(modes[0])['trusted'] == 'false'
+
+
+def test_malformed_batches_are_rejected_reported_and_harmless(ros):
+    rig = Rig(ros)
+    x = signal_2ch('outer', 2.0).astype(np.float32)
+    good = [make_cloud(x[k * BATCH:(k + 1) * BATCH], layout.sample_time_ns(T0, k * BATCH, FS))
+            for k in range(20)]
+    bad = [
+        ('fields', make_cloud(x[:BATCH], T0, names=('ax', 'ay'))),
+        ('bytes', make_cloud(x[:BATCH], T0, data=layout.encode_points(x[:BATCH])[:-8])),
+        ('is_bigendian', make_cloud(x[:BATCH], T0, bigendian=True,
+                                    data=x[:BATCH].astype('>f4').tobytes())),
+        ('height', make_cloud(x[:BATCH], T0, height=2)),
+        ('fields', make_cloud(x[:BATCH, :1], T0, names=('accel_x',))),
+    ]
+    for k, msg in enumerate(good[:10]):
+        rig.send(msg)
+        if k == 4:
+            for _, b in bad:
+                rig.send(b)
+    for msg in good[10:]:
+        rig.send(msg)
+    ros.spin_for(0.2)
+    stats = rig.node.stats
+    assert stats['rejected'] == len(bad) and stats['resets'] == 0
+    assert stats['windows'] == 3  # the good stream was never disturbed
+    rejections = [s.message for s in rig.statuses(': input') if 'rejected batch' in s.message]
+    for (word, _), text in zip(bad, rejections, strict=True):
+        assert word in text
+    assert values(rig.statuses(': input')[-1])['rejected'] == str(len(bad))
+
+
+def test_gap_in_stamps_is_reported_as_a_reset(ros):
+    rig = Rig(ros)
+    x = signal_2ch('none', 3.0)
+    rig.stream(x[:12 * BATCH])
+    rig.stream(x[12 * BATCH:], first_batch=15)  # 0.3 s missing
+    assert rig.node.stats['resets'] == 1
+    resets = [s for s in rig.statuses(': input') if 'window reset (gap)' in s.message]
+    assert len(resets) == 1 and '0.300000 s' in resets[0].message
+    # 12 batches = 1.2 s -> 1 window; after the reset 18 batches -> windows at 1.0 and 1.5 s.
+    assert rig.node.stats['windows'] == 3
+    assert layout.stamp_ns(rig.spectra[-1].header.stamp) == T0 + 3_000_000_000
+
+
+def test_no_input_goes_stale(ros):
+    from diagnostic_msgs.msg import DiagnosticStatus
+
+    rig = Rig(ros, {'stale_timeout_s': 0.3})
+    rig.stream(signal_2ch('none', 1.0))
+    n = len(rig.alarms)
+
+    def stale():
+        return any(s.level == DiagnosticStatus.STALE and 'no vibration/accel' in s.message
+                   for arr in rig.diag for s in arr.status)
+
+    assert ros.spin_until(stale, 10.0)
+    assert ros.spin_until(lambda: len(rig.alarms) >= n + 4, 5.0)
+    assert {a.level for a in rig.alarms[-4:]} == {DiagnosticStatus.STALE}
+
+
+def test_parameters_have_descriptors_and_bad_changes_are_refused(ros):
+    rig = Rig(ros)
+    node = rig.node
+    d = node.describe_parameter('detect.tolerance')
+    assert 'slip' in d.description and '[0, 0.1]' in d.description
+    assert d.floating_point_range[0].to_value == pytest.approx(0.1)
+    assert node.describe_parameter('alarm.raise_after').integer_range[0].to_value == 100
+    assert node.has_parameter('bearing.pitch_diameter')
+    bad = [
+        ([Parameter('hop_s', value=2.0)], 'hop_s'),
+        ([Parameter('detect.tolerance', value=0.5)], 'detect.tolerance'),
+        ([Parameter('band.mode', value='octave')], 'band.mode'),
+        ([Parameter('band.mode', value='fixed'), Parameter('band.high_hz', value=9000.0)],
+         'band.high_hz'),
+        ([Parameter('bearing.ball_count', value=40)], 'bearing.ball_count'),
+    ]
+    for params, name in bad:
+        result = node.set_parameters_atomically(params)
+        assert not result.successful and name in result.reason, result.reason
+    assert node.get_parameter('hop_s').value == 0.5
+    ok = node.set_parameters_atomically([Parameter('window_s', value=0.5),
+                                         Parameter('hop_s', value=0.25)])
+    assert ok.successful
+    rig.stream(signal_2ch('none', 1.0))
+    assert node.stats['windows'] == 3  # 0.5 s windows every 0.25 s
+
+
+@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM])
+def test_process_in_a_namespace_publishes_and_exits_cleanly(ros, processes, sig):
+    from sensor_msgs.msg import PointCloud2
+
+    proc = processes.start_python(
+        ['-m', 'bearing_sim_ros.nodes.envelope_analyzer', '--ros-args', '-r',
+         '__ns:=/line3/pump7', '-p', 'speed_fallback_rpm:=1750.0'], name='analyzer')
+    peer = ros.node('feeder')
+    pub = peer.create_publisher(PointCloud2, '/line3/pump7/vibration/accel', 50)
+    got = []
+    peer.create_subscription(PointCloud2, '/line3/pump7/vibration/envelope_spectrum',
+                             got.append, 10)
+    assert ros.spin_until(lambda: pub.get_subscription_count() > 0, 30.0), processes.log_of(proc)
+    ros.spin_for(0.5)
+    x = signal_2ch('outer', 1.5)
+    for k in range(15):
+        pub.publish(make_cloud(x[k * BATCH:(k + 1) * BATCH],
+                               layout.sample_time_ns(T0, k * BATCH, FS)))
+        ros.spin_for(0.02)
+    assert ros.spin_until(lambda: got, 20.0), processes.log_of(proc)
+    assert processes.stop(proc, sig=sig) == 0, processes.log_of(proc)
+    assert 'Traceback' not in processes.log_of(proc)
+
+
+def test_process_refuses_an_invalid_startup_parameter(processes):
+    proc = processes.start_python(
+        ['-m', 'bearing_sim_ros.nodes.envelope_analyzer', '--ros-args', '-p', 'hop_s:=5.0'],
+        name='bad')
+    assert proc.wait(timeout=60) == 2
+    log = processes.log_of(proc)
+    assert 'hop_s' in log and 'window_s' in log and 'Traceback' not in log
