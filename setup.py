@@ -31,6 +31,7 @@ setup(
     entry_points={
         'console_scripts': [
             'bearing_sim = bearing_sim_ros.nodes.bearing_sim:main',
+            'envelope_analyzer = bearing_sim_ros.nodes.envelope_analyzer:main',
         ],
     },
 )
