@@ -1,0 +1,272 @@
+# Copyright 2026 The bearing_sim_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""Read rosbag2 MCAP bags: ours, ``ros2 bag record -s mcap`` ones, or a bare ``.mcap`` file.
+
+:class:`BagReader` checks every file before anything is read: the MCAP magic at both ends,
+the footer and the summary (schemas, channels, statistics, chunk indexes within the file).
+A file that fails is refused with :class:`~.errors.BagTruncatedError` or
+:class:`~.errors.BagCorruptError`, whose message says what a linear scan could still read and
+how to recover it; nothing is replayed from a damaged bag. Messages come out in log-time order
+as the stored (CDR) bytes.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Iterator
+from dataclasses import dataclass, field
+import os
+from pathlib import Path
+import re
+import struct
+
+from mcap.exceptions import McapError
+from mcap.reader import SeekingReader
+
+from .errors import BagCorruptError, BagFormatError, BagTruncatedError
+from .meta import RECORD_NAME, load_metadata_yaml
+from .qos import QosProfile, parse_profiles
+from .scan import MAGIC, scan
+
+
+@dataclass(frozen=True)
+class TopicInfo:
+    """A topic of a bag.
+
+    Attributes
+    ----------
+    name, type : str
+        Topic name and ``pkg/msg/Name`` (the schema name).
+    message_count : int
+        Messages in the bag.
+    offered_qos : list of QosProfile
+        The recorded publishers' offers (from the channel metadata).
+    type_hash : str
+        ``RIHS01_...`` if recorded.
+    schema_encoding, definition : str
+        The MCAP schema (``ros2msg`` and the concatenated ``.msg`` text).
+    """
+
+    name: str
+    type: str
+    message_count: int
+    offered_qos: list[QosProfile] = field(default_factory=list)
+    type_hash: str = ''
+    schema_encoding: str = ''
+    definition: str = ''
+    message_encoding: str = 'cdr'
+
+
+@dataclass(frozen=True)
+class BagMessage:
+    """One stored message: topic, type, CDR bytes, log (receive) and publish (send) times."""
+
+    topic: str
+    type: str
+    data: bytes
+    log_time: int
+    publish_time: int
+    sequence: int
+
+
+def _natural_key(path: Path):
+    return [int(s) if s.isdigit() else s for s in re.split(r'(\d+)', path.name)]
+
+
+class BagReader:
+    """Open a bag directory or a bare ``.mcap`` file for reading.
+
+    Parameters
+    ----------
+    path : path-like
+        A rosbag2 directory (with or without metadata.yaml) or an ``.mcap`` file.
+
+    Raises
+    ------
+    BagFormatError
+        Not a bag (missing path, no .mcap files, not MCAP, bad metadata.yaml).
+    BagTruncatedError, BagCorruptError
+        A file is cut short or damaged; the message says what is readable and how to recover.
+    """
+
+    def __init__(self, path: os.PathLike | str):
+        self.path = Path(path)
+        self.files = self._find_files()
+        self._summaries = []
+        self.topics: dict[str, TopicInfo] = {}
+        self.metadata: list[tuple[str, dict[str, str]]] = []
+        self.start_time = 0
+        self.end_time = 0
+        self.message_count = 0
+        for file in self.files:
+            self._summaries.append(self._check(file))
+        self._collect()
+
+    # -- opening ----------------------------------------------------------------------------
+
+    def _find_files(self) -> list[Path]:
+        path = self.path
+        if not path.exists():
+            raise BagFormatError(f'{path} does not exist')
+        if path.is_file():
+            return [path]
+        if not path.is_dir():
+            raise BagFormatError(f'{path} is neither a file nor a directory')
+        if (path / 'metadata.yaml').is_file():
+            info = load_metadata_yaml(path)
+            files = [path / Path(p).name for p in info['relative_file_paths']]
+            missing = [str(f) for f in files if not f.is_file()]
+            if missing:
+                raise BagFormatError(f'{path}/metadata.yaml lists files that do not exist: '
+                                     f'{", ".join(missing)}')
+            if not files:
+                raise BagFormatError(f'{path}/metadata.yaml lists no storage files')
+            return files
+        files = sorted(path.glob('*.mcap'), key=_natural_key)
+        if not files:
+            raise BagFormatError(f'{path} holds neither metadata.yaml nor .mcap files; '
+                                 'it is not a rosbag2 MCAP bag')
+        return files
+
+    def _check(self, file: Path):
+        size = file.stat().st_size
+        with open(file, 'rb') as fh:
+            head = fh.read(len(MAGIC))
+            if head != MAGIC:
+                raise BagFormatError(
+                    f'{file} is not an MCAP file ({size} bytes, starts with {head[:8]!r}, '
+                    f'expected {MAGIC!r})')
+            fh.seek(max(0, size - len(MAGIC)))
+            tail = fh.read(len(MAGIC))
+        if tail != MAGIC or size < 2 * len(MAGIC) + 29:
+            self._refuse(file, BagTruncatedError, 'is truncated (it has no footer: the '
+                         'writer did not close it, e.g. the recorder was killed)')
+        try:
+            with open(file, 'rb') as fh:
+                reader = SeekingReader(fh, validate_crcs=True,
+                                       record_size_limit=size)
+                summary = reader.get_summary()
+        except (McapError, ValueError, EOFError, OSError, struct.error) as err:
+            self._refuse(file, BagCorruptError, f'has a damaged summary or footer ({err})')
+        if summary is None:
+            self._refuse(file, BagTruncatedError, 'has no summary section (index)')
+        for index in summary.chunk_indexes:
+            if index.chunk_start_offset + index.chunk_length > size:
+                self._refuse(file, BagCorruptError,
+                             f'has a chunk index pointing past the end of the file '
+                             f'(offset {index.chunk_start_offset})')
+        return summary
+
+    def _refuse(self, file: Path, kind: type[BagCorruptError], what: str) -> None:
+        report = scan(file)
+        hint = ''
+        if report.messages:
+            hint = f'; make a complete bag of the readable part with: ' \
+                   f'python -m bearing_sim_ros.bag recover {self.path}'
+        raise kind(f'{file} {what}: {report.describe()}{hint}', report)
+
+    def _collect(self) -> None:
+        counts: dict[str, int] = {}
+        starts, ends = [], []
+        for file, summary in zip(self.files, self._summaries, strict=True):
+            stats = summary.statistics
+            for channel_id, channel in summary.channels.items():
+                schema = summary.schemas.get(channel.schema_id)
+                n = stats.channel_message_counts.get(channel_id, 0) if stats else 0
+                counts[channel.topic] = counts.get(channel.topic, 0) + n
+                if channel.topic not in self.topics:
+                    try:
+                        qos = parse_profiles(channel.metadata.get('offered_qos_profiles'))
+                    except ValueError:
+                        qos = []
+                    self.topics[channel.topic] = TopicInfo(
+                        name=channel.topic, type=schema.name if schema else '',
+                        message_count=0, offered_qos=qos,
+                        type_hash=channel.metadata.get('topic_type_hash', ''),
+                        schema_encoding=schema.encoding if schema else '',
+                        definition=schema.data.decode('utf-8', 'replace') if schema else '',
+                        message_encoding=channel.message_encoding)
+            if stats and stats.message_count:
+                starts.append(stats.message_start_time)
+                ends.append(stats.message_end_time)
+                self.message_count += stats.message_count
+            with open(file, 'rb') as fh:
+                reader = SeekingReader(fh, record_size_limit=file.stat().st_size)
+                try:
+                    for record in reader.iter_metadata():
+                        self.metadata.append((record.name, dict(record.metadata)))
+                except (McapError, ValueError, EOFError, struct.error) as err:
+                    raise BagCorruptError(f'{file} has a damaged metadata record: {err}') \
+                        from None
+        for name, info in list(self.topics.items()):
+            self.topics[name] = TopicInfo(**{**info.__dict__, 'message_count': counts[name]})
+        self.start_time = min(starts, default=0)
+        self.end_time = max(ends, default=0)
+
+    # -- access -----------------------------------------------------------------------------
+
+    @property
+    def duration(self) -> int:
+        """Log-time span in ns."""
+        return self.end_time - self.start_time
+
+    def metadata_record(self, name: str) -> dict[str, str] | None:
+        """Return the last MCAP metadata record called ``name`` (later ones supersede)."""
+        found = None
+        for record_name, data in self.metadata:
+            if record_name == name:
+                found = data
+        return found
+
+    def user_metadata(self) -> dict[str, dict[str, str]]:
+        """Latest record per name, without rosbag2's own ``rosbag2`` record."""
+        out: dict[str, dict[str, str]] = {}
+        for name, data in self.metadata:
+            if name != RECORD_NAME:
+                out[name] = data
+        return out
+
+    def messages(self, topics: Iterable[str] | None = None, start: int | None = None,
+                 end: int | None = None) -> Iterator[BagMessage]:
+        """Yield messages in log-time order, optionally only some topics / a time window.
+
+        Parameters
+        ----------
+        topics : iterable of str, optional
+            Topic names to read (all if None).
+        start, end : int, optional
+            log_time window [start, end) in ns.
+
+        Raises
+        ------
+        BagCorruptError
+            If a chunk turns out damaged while reading (CRC mismatch, bad compression); the
+            message says how many messages were read before it.
+        """
+        wanted = None if topics is None else list(topics)
+        read = 0
+        for file in self.files:
+            with open(file, 'rb') as fh:
+                reader = SeekingReader(fh, validate_crcs=True,
+                                       record_size_limit=file.stat().st_size)
+                try:
+                    for schema, channel, message in reader.iter_messages(
+                            topics=wanted, start_time=start, end_time=end,
+                            log_time_order=True):
+                        read += 1
+                        yield BagMessage(topic=channel.topic,
+                                         type=schema.name if schema else '',
+                                         data=message.data, log_time=message.log_time,
+                                         publish_time=message.publish_time,
+                                         sequence=message.sequence)
+                except (McapError, ValueError, EOFError, struct.error, OSError) as err:
+                    raise BagCorruptError(
+                        f'{file} is damaged: {err} (after {read} messages were read); '
+                        f'inspect it with: python -m bearing_sim_ros.bag info {file}') from None
+                except Exception as err:  # zstd/lz4 errors have no common base class
+                    if type(err).__module__.split('.')[0] in ('zstandard', 'lz4', '_lz4'):
+                        raise BagCorruptError(f'{file} has a chunk that does not decompress: '
+                                              f'{err} (after {read} messages)') from None
+                    raise
+
+
+__all__ = ['BagMessage', 'BagReader', 'TopicInfo']
