@@ -48,7 +48,7 @@ ANALYZER_SPECS: tuple[ParamSpec, ...] = (
        1, 8),
     _p('kurtogram.min_bandwidth_hz', 0.0, 'Narrowest candidate band; 0 = automatic '
        '((harmonics + 0.5) x the highest fault line)', 'Hz', 0.0, 100000.0),
-    _p('prewhiten', False, 'Cepstrum pre-whitening before demodulation (removes discrete '
+    _p('prewhiten', True, 'Cepstrum pre-whitening before demodulation (removes discrete '
        'shaft/gear lines)'),
     _p('detect.harmonics', 3, 'Harmonics examined per fault mode', '', 1, 10),
     _p('detect.min_harmonics', 2, 'Harmonics above detect.warn_db needed for a detection '
@@ -162,7 +162,7 @@ class AnalyzerConfig:
     band: tuple[float, float] = (2000.0, 5000.0)
     kurtogram_max_level: int = 5
     kurtogram_min_bandwidth_hz: float = 0.0
-    prewhiten: bool = False
+    prewhiten: bool = True
     detector: DetectorConfig = DetectorConfig()
     raise_after: int = 3
     clear_after: int = 5
