@@ -1,0 +1,55 @@
+# Copyright 2026 The bearing_sim_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The CWRU results table of docs/DSP.md: alarms and SNRs of the analyzer on test/data.
+
+Every excerpt (drive-end accelerometer, g -> m/s^2) is streamed through a fresh
+``StreamingAnalyzer`` with default parameters at the record's own rate and rpm, with and
+without cepstrum pre-whitening. Printed per record: final alarm levels, number of windows
+whose candidate level was WARN/ERROR per mode, and the median / min / max fundamental SNR.
+
+    .venv/bin/python bench/cwru_envelope.py
+"""
+
+from pathlib import Path
+
+import numpy as np
+import scipy.io
+
+from bearing_sim_ros.dsp.config import AnalyzerConfig
+from bearing_sim_ros.dsp.detection import LEVEL_NAMES
+from bearing_sim_ros.dsp.frequencies import MODES
+from bearing_sim_ros.dsp.streaming import analyse_record
+
+DATA = Path(__file__).resolve().parent.parent / 'test' / 'data'
+RECORDS = [('105', 'IR007_0_excerpt.mat', 'inner'), ('130', 'OR007at6_0_excerpt.mat', 'outer'),
+           ('118', 'B007_0_excerpt.mat', 'ball'), ('097', 'Normal_0_excerpt.mat', 'none')]
+
+
+def main() -> None:
+    for prewhiten in (True, False):
+        print(f'prewhiten = {prewhiten}')
+        print('| record | fault | rate | windows | raised | per mode: windows WARN+ / '
+              'median SNR dB (min..max) |')
+        print('|---|---|---|---|---|---|')
+        for rec, name, fault in RECORDS:
+            m = scipy.io.loadmat(DATA / name)
+            x = m[f'X{rec}_DE_time'].ravel() * 9.80665
+            rpm = float(m[f'X{rec}RPM'].ravel()[0])
+            fs = 48000 if rec == '097' else 12000
+            cfg = AnalyzerConfig.from_params({'sample_rate': fs, 'prewhiten': prewhiten})
+            windows, analyzer = analyse_record(x, fs, rpm / 60, config=cfg)
+            raised = ', '.join(f'{k} {LEVEL_NAMES[v]}' for k, v in analyzer.levels.items()
+                               if v) or 'none'
+            cells = []
+            for mode in MODES:
+                snr = np.array([w.detections[mode].snr_db for w in windows])
+                hits = sum(w.detections[mode].level > 0 for w in windows)
+                cells.append(f'{mode} {hits} / {np.median(snr):.1f} ({snr.min():.1f}..'
+                             f'{snr.max():.1f})')
+            print(f'| {rec} | {fault} | {fs} | {len(windows)} | {raised} | '
+                  + '; '.join(cells) + ' |')
+        print()
+
+
+if __name__ == '__main__':
+    main()
