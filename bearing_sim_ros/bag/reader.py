@@ -250,8 +250,8 @@ class BagReader:
                                        record_size_limit=file.stat().st_size)
                 try:
                     for schema, channel, message in reader.iter_messages(
-                            topics=wanted, start_time=start, end_time=end,
-                            log_time_order=True):
+                            topics=wanted, log_time_order=True, starting_at=start,
+                            ending_before=end):
                         read += 1
                         yield BagMessage(topic=channel.topic,
                                          type=schema.name if schema else '',

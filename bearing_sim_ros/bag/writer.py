@@ -358,31 +358,38 @@ class BagWriter:
     def close(self) -> dict:
         """Write the last chunk, the summary and metadata.yaml; return the bag information.
 
-        After a failed write the file is left as it is on disk (recoverable) and
-        metadata.yaml is still written for the completed files, if the disk allows.
+        After a failed write (:attr:`error` is set) nothing more is written: the file stays as
+        it is on disk, without metadata.yaml, for :func:`~.recover.recover` to complete from
+        what is really there. Closing twice is harmless.
+
+        Raises
+        ------
+        BagWriteError
+            If finishing the file or writing metadata.yaml fails now.
         """
         if self._closed:
             return self._info()
         self._closed = True
-        error = None
-        if self._mcap is not None and self._failed is None:
-            try:
+        try:
+            if self._mcap is not None and self._failed is None:
                 self._finish_file()
-            except BagWriteError as err:
-                error = err
-        if self._stream is not None:
-            self._stream.close()
+        finally:
+            if self._stream is not None:
+                self._stream.close()
         info = self._info()
-        if self.files:
+        if self._failed is None:
             try:
                 write_metadata_yaml(self.path, info)
             except OSError as err:
-                error = error or BagWriteError(
-                    f'cannot write {self.path / "metadata.yaml"}: {describe_os_error(err)}; '
-                    f'rebuild it with: python -m bearing_sim_ros.bag recover {self.path}')
-        if error is not None:
-            raise error
+                self._fail(f'cannot write {self.path / "metadata.yaml"}: '
+                           f'{describe_os_error(err)}; rebuild it with: '
+                           f'python -m bearing_sim_ros.bag recover {self.path}')
         return info
+
+    @property
+    def error(self) -> str | None:
+        """The message of the write failure that stopped this writer, if any."""
+        return self._failed
 
     # -- errors -----------------------------------------------------------------------------
 
