@@ -198,6 +198,27 @@ class BearingSimulator:
                           aux[:, kernel.AUX_W_CAGE].copy(), aux[:, kernel.AUX_LOADED].copy(),
                           impacts, first)
 
+    def check_update(self, changes: Mapping[str, Any]) -> dict[str, Any]:
+        """Validate ``changes`` as :meth:`update` would, without applying them.
+
+        Returns the full parameter set that :meth:`update` would install.
+
+        Raises
+        ------
+        ParameterError
+            Naming the parameter and why.
+        """
+        new = validate(dict(changes), base=self.params)
+        for name in changes:
+            spec = SPEC_BY_NAME[name]
+            if not spec.live and not spec.node_only and new[name] != self._fixed[name]:
+                live = ', '.join(s.name for s in SPEC_BY_NAME.values() if s.live)
+                raise ParameterError(name, 'is fixed for the life of a simulator (create a new '
+                                           f'one to change it); live parameters are: {live}')
+        self._check_sensor(new)
+        self._operating_point(new, new['shaft_speed_rpm'] * 2.0 * math.pi / 60.0)
+        return new
+
     def update(self, changes: Mapping[str, Any]) -> None:
         """Change live parameters (speed, load, defect, sensor, noise) between calls.
 
@@ -209,23 +230,10 @@ class BearingSimulator:
         ParameterError
             Naming the parameter and why; the simulator is unchanged.
         """
-        new = validate(dict(changes), base=self.params)
-        for name in changes:
-            spec = SPEC_BY_NAME[name]
-            if not spec.live and not spec.node_only and new[name] != self._fixed[name]:
-                raise ParameterError(name, 'is fixed for the life of a simulator (create a new '
-                                           'one to change it); live parameters are: '
-                                     + ', '.join(s.name for s in SPEC_BY_NAME.values()
-                                                 if s.live))
-        p_backup = self._p.copy()
-        try:
-            self._configure(new)
-            self._sensor.configure(new['sensor.resonance_hz'], new['sensor.resonance_damping'],
-                                   new['sensor.resonance_gain'], new['noise.accel_std'])
-        except (ParameterError, ValueError):
-            self._p[:] = p_backup
-            self._configure(self.params)
-            raise
+        new = self.check_update(changes)
+        self._configure(new)
+        self._sensor.configure(new['sensor.resonance_hz'], new['sensor.resonance_damping'],
+                               new['sensor.resonance_gain'], new['noise.accel_std'])
         self.params = new
 
     # -- internals ----------------------------------------------------------------------------
@@ -234,10 +242,7 @@ class BearingSimulator:
         """Solve the operating point and fill the kernel's parameter vector."""
         g = self.geometry
         w_s = p['shaft_speed_rpm'] * 2.0 * math.pi / 60.0
-        if not 0.0 < p['sensor.resonance_hz'] < 0.5 * self.sample_rate:
-            raise ParameterError('sensor.resonance_hz',
-                                 f'{p["sensor.resonance_hz"]:g} Hz must lie in (0, '
-                                 f'{0.5 * self.sample_rate:g}) Hz (below Nyquist)')
+        self._check_sensor(p)
         op = self._operating_point(p, w_s)
         shape = defect_mod.DefectShape.build(
             p['defect.location'], p['defect.width'], p['defect.depth'],
@@ -272,6 +277,13 @@ class BearingSimulator:
         v[kernel.P_PI_OVER_PHI] = math.pi / shape.phi_q
         self.operating_point = op
         self.defect = shape
+
+    def _check_sensor(self, p: Mapping[str, Any]) -> None:
+        nyquist = 0.5 * self.sample_rate
+        if not 0.0 < p['sensor.resonance_hz'] < nyquist:
+            raise ParameterError('sensor.resonance_hz',
+                                 f'{p["sensor.resonance_hz"]:g} Hz must lie in (0, {nyquist:g}) '
+                                 f'Hz (below Nyquist of sample_rate {self.sample_rate} Hz)')
 
     def _operating_point(self, p: Mapping[str, Any], w_s: float) -> OperatingPoint:
         g = self.geometry

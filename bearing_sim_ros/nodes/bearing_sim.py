@@ -1,0 +1,282 @@
+# Copyright 2026 The bearing_sim_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""``bearing_sim``: the bearing model as a real-time virtual accelerometer on ROS 2.
+
+Publishes (relative names, so a namespace per bearing works):
+    vibration/accel          sensor_msgs/PointCloud2, one batch of ``batch_size`` samples
+    vibration/shaft_speed    std_msgs/Float64, rad/s, once per batch
+    vibration/cage_slip      std_msgs/Float64, 1 - w_cage / w_cage,no-slip, once per batch
+    vibration/ground_truth   diagnostic_msgs/DiagnosticStatus, what a detector should find
+    /diagnostics             diagnostic_msgs/DiagnosticArray, stream health once a second
+
+Every model parameter of :mod:`bearing_sim_ros.model.params` is a ROS parameter; live ones
+take effect at the next batch. Pacing, stamps and QoS are described in the README.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import threading
+import time
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rcl_interfaces.msg import (
+    FloatingPointRange,
+    IntegerRange,
+    ParameterDescriptor,
+    SetParametersResult,
+)
+from rclpy.exceptions import ParameterException
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import PointCloud2, PointField
+from std_msgs.msg import Float64
+
+from bearing_sim_ros.bag.layout import (
+    ACCEL_FIELDS,
+    encode_points,
+    field_specs,
+    sample_time_ns,
+    split_ns,
+)
+from bearing_sim_ros.model import BearingSimulator, ParameterError
+from bearing_sim_ros.model.params import SPEC_BY_NAME, SPECS, ParamSpec
+from bearing_sim_ros.nodes.runtime import spin_nodes
+
+STREAM_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+"""Reliable, keep-last 100 batches (10 s at the default rate): a recorder can fall 10 s behind
+before anything is lost; a best-effort (sensor-data QoS) subscriber still matches."""
+
+# Parameters whose change would break consumers or the meaning of the run: read-only.
+_READ_ONLY_NODE = {'sample_rate', 'batch_size', 'frame_id'}
+
+
+def descriptor(spec: ParamSpec, high_override: float | None = None) -> ParameterDescriptor:
+    """ROS parameter descriptor (description with unit, range, read-only) for a spec."""
+    unit = f' [{spec.unit}]' if spec.unit else ''
+    desc = ParameterDescriptor(name=spec.name, description=spec.description + unit,
+                               additional_constraints=spec.range_text(),
+                               read_only=(not spec.live and spec.name != 'time_scale'))
+    high = spec.high if high_override is None else high_override
+    if spec.kind is float and spec.low is not None and high is not None:
+        desc.floating_point_range = [FloatingPointRange(from_value=float(spec.low),
+                                                        to_value=float(high), step=0.0)]
+    elif spec.kind is int and spec.low is not None and spec.high is not None:
+        desc.integer_range = [IntegerRange(from_value=int(spec.low), to_value=int(spec.high),
+                                           step=0)]
+    return desc
+
+
+class BearingSimNode(Node):
+    """Steps :class:`~bearing_sim_ros.model.BearingSimulator` in real time and publishes it."""
+
+    def __init__(self, node_name: str = 'bearing_sim', **kwargs):
+        super().__init__(node_name, **kwargs)
+        values = {}
+        # Geometry first: the defect width's range is "narrower than the ball".
+        for spec in sorted(SPECS, key=lambda s: s.name != 'bearing.ball_diameter'):
+            high = values['bearing.ball_diameter'] if spec.name == 'defect.width' else None
+            try:
+                values[spec.name] = self.declare_parameter(
+                    spec.name, spec.default, descriptor(spec, high)).value
+            except ParameterException as err:
+                raise SystemExit(f'bearing_sim: invalid parameter {spec.name}: {err}') from None
+        try:
+            self.sim = BearingSimulator(values)
+        except ParameterError as err:
+            raise SystemExit(f'bearing_sim: invalid parameter {err}') from None
+        self.sample_rate = self.sim.sample_rate
+        self.batch_size = values['batch_size']
+        self.frame_id = values['frame_id']
+        self.time_scale = values['time_scale']
+        self._fields = [PointField(name=f.name, offset=f.offset, datatype=f.datatype,
+                                   count=f.count) for f in field_specs(ACCEL_FIELDS)]
+        self._lock = threading.Lock()
+        self._pending: dict = {}
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+
+        self.pub_accel = self.create_publisher(PointCloud2, 'vibration/accel', STREAM_QOS)
+        self.pub_speed = self.create_publisher(Float64, 'vibration/shaft_speed', STREAM_QOS)
+        self.pub_slip = self.create_publisher(Float64, 'vibration/cage_slip', STREAM_QOS)
+        self.pub_truth = self.create_publisher(DiagnosticStatus, 'vibration/ground_truth',
+                                               STREAM_QOS)
+        self.pub_diag = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+
+        self.batches = 0
+        self.overruns = 0
+        self.max_lag = 0.0
+        self._stop = threading.Event()
+        self._start_stamp_ns = self.get_clock().now().nanoseconds
+        self._thread = threading.Thread(target=self._run, name='bearing_sim_pacer', daemon=True)
+        self.create_timer(1.0, self._publish_health)
+        self.get_logger().info(
+            f'{self.sample_rate} Hz in batches of {self.batch_size} on '
+            f'{self.resolve_topic_name("vibration/accel")}; '
+            f'defect={values["defect.location"]}, {values["shaft_speed_rpm"]:g} rpm, '
+            f'{values["radial_load"]:g} N')
+        self._thread.start()
+
+    # -- parameters ---------------------------------------------------------------------------
+
+    def _on_set_parameters(self, params) -> SetParametersResult:
+        """Validate a change against the model; apply it at the next batch if valid."""
+        changes = {p.name: p.value for p in params}
+        model_changes = {k: v for k, v in changes.items() if k != 'time_scale'}
+        with self._lock:
+            try:
+                if 'time_scale' in changes:
+                    SPEC_BY_NAME['time_scale'].coerce(changes['time_scale'])
+                self.sim.check_update({**self._pending, **model_changes})
+            except ParameterError as err:
+                self.get_logger().warning(f'refused parameter change: {err}')
+                return SetParametersResult(successful=False, reason=str(err))
+            self._pending.update(model_changes)
+            if 'time_scale' in changes:
+                self._pending['time_scale'] = changes['time_scale']
+        return SetParametersResult(successful=True)
+
+    def _apply_pending(self) -> None:
+        with self._lock:
+            pending, self._pending = self._pending, {}
+            if not pending:
+                return
+            scale = pending.pop('time_scale', None)
+            if pending:
+                self.sim.update(pending)    # validated by the callback: cannot fail
+        if scale is not None:
+            self._rebase_clock(scale)
+            pending['time_scale'] = scale
+        changed = ', '.join(f'{k}={v}' for k, v in pending.items())
+        self.get_logger().info(f'applied at sample {self.sim.samples_produced}: {changed}')
+
+    # -- pacing -------------------------------------------------------------------------------
+
+    def _rebase_clock(self, scale: float) -> None:
+        """Keep the wall-clock deadline of the next sample when the time scale changes."""
+        now = time.monotonic()
+        sent = self.sim.samples_produced
+        self._wall_origin = now - sent / (self.sample_rate * scale)
+        self.time_scale = scale
+
+    def _run(self) -> None:
+        """Produce batch k when wall time reaches the end of its last sample (scaled)."""
+        self._wall_origin = time.monotonic()
+        while not self._stop.is_set():
+            self._apply_pending()
+            next_end = self.sim.samples_produced + self.batch_size
+            deadline = self._wall_origin + next_end / (self.sample_rate * self.time_scale)
+            delay = deadline - time.monotonic()
+            if delay > 0:
+                if self._stop.wait(delay):
+                    break
+            else:
+                lag = -delay
+                self.max_lag = max(self.max_lag, lag)
+                if lag > self.batch_size / (self.sample_rate * self.time_scale):
+                    # More than a batch behind: catch up by publishing without waiting.
+                    self.overruns += 1
+                    if self.overruns == 1 or self.overruns % 100 == 0:
+                        self.get_logger().warning(
+                            f'model behind real time by {lag * 1e3:.1f} ms '
+                            f'({self.overruns} overruns); catching up, no sample is dropped')
+            try:
+                self._publish_batch()
+            except Exception as err:  # noqa: BLE001 - a publish after shutdown ends the loop
+                if self._stop.is_set() or not self.context.ok():
+                    break
+                raise err
+
+    def _publish_batch(self) -> None:
+        first = self.sim.samples_produced
+        result = self.sim.step_detailed(self.batch_size)
+        stamp_ns = sample_time_ns(self._start_stamp_ns, first, self.sample_rate)
+        msg = PointCloud2()
+        msg.header.stamp.sec, msg.header.stamp.nanosec = split_ns(stamp_ns)
+        msg.header.frame_id = self.frame_id
+        msg.height = 1
+        msg.width = self.batch_size
+        msg.fields = self._fields
+        msg.is_bigendian = False
+        msg.point_step = 4 * len(ACCEL_FIELDS)
+        msg.row_step = msg.point_step * msg.width
+        msg.data = encode_points(result.accel)
+        msg.is_dense = True
+        self.pub_accel.publish(msg)
+        shaft_speed = self.sim.params['shaft_speed_rpm'] * 2.0 * math.pi / 60.0
+        self.pub_speed.publish(Float64(data=shaft_speed))
+        mean_cage = float(result.cage_speed.mean())
+        no_slip = self.sim.operating_point.no_slip_cage_speed
+        self.pub_slip.publish(Float64(data=1.0 - mean_cage / no_slip))
+        self.pub_truth.publish(self._ground_truth(result, mean_cage, stamp_ns))
+        self.batches += 1
+
+    def _ground_truth(self, result, mean_cage: float, stamp_ns: int) -> DiagnosticStatus:
+        p = self.sim.params
+        freqs = self.sim.frequencies(mean_cage / (2.0 * math.pi))
+        location = p['defect.location']
+        impacts = [self._start_stamp_ns + round(t * 1e9 / self.sample_rate)
+                   for t in result.impacts]
+        values = {
+            'defect.location': location,
+            'defect.width': f'{p["defect.width"]:.6g}',
+            'defect.depth': f'{p["defect.depth"]:.6g}',
+            'defect.angle_deg': f'{p["defect.angle_deg"]:.6g}',
+            'shaft_hz': f'{freqs.shaft:.6f}',
+            'cage_hz': f'{freqs.ftf:.6f}',
+            'cage_slip': f'{1.0 - mean_cage / self.sim.operating_point.no_slip_cage_speed:.6g}',
+            'bpfo_hz': f'{freqs.bpfo:.6f}',
+            'bpfi_hz': f'{freqs.bpfi:.6f}',
+            'bsf_hz': f'{freqs.bsf:.6f}',
+            'ball_defect_hz': f'{freqs.ball_defect:.6f}',
+            'ftf_hz': f'{freqs.ftf:.6f}',
+            'radial_load': f'{p["radial_load"]:.6g}',
+            'batch_stamp_ns': str(stamp_ns),
+            'impact_count': str(len(impacts)),
+            'impact_stamps_ns': ','.join(str(t) for t in impacts),
+        }
+        text = 'healthy' if location == 'none' else (
+            f'{location} defect {p["defect.width"] * 1e3:.4g} mm wide')
+        return DiagnosticStatus(level=DiagnosticStatus.OK, name=f'{self.get_name()}: ground truth',
+                                message=text, hardware_id=self.frame_id,
+                                values=[KeyValue(key=k, value=v) for k, v in values.items()])
+
+    def _publish_health(self) -> None:
+        status = DiagnosticStatus(
+            level=DiagnosticStatus.OK if self.overruns == 0 else DiagnosticStatus.WARN,
+            name=f'{self.get_fully_qualified_name()}: stream',
+            message='real time' if self.overruns == 0 else f'{self.overruns} overruns',
+            hardware_id=self.frame_id,
+            values=[KeyValue(key='samples_published', value=str(self.sim.samples_produced)),
+                    KeyValue(key='batches', value=str(self.batches)),
+                    KeyValue(key='overruns', value=str(self.overruns)),
+                    KeyValue(key='max_lag_ms', value=f'{self.max_lag * 1e3:.3f}'),
+                    KeyValue(key='time_scale', value=f'{self.time_scale:g}')])
+        array = DiagnosticArray(status=[status])
+        array.header.stamp = self.get_clock().now().to_msg()
+        self.pub_diag.publish(array)
+
+    def stop(self) -> None:
+        """Stop the pacing thread (idempotent); call before destroy_node."""
+        self._stop.set()
+        if self._thread.is_alive() and self._thread is not threading.current_thread():
+            self._thread.join(timeout=5.0)
+
+    def destroy_node(self):
+        """Stop producing, then destroy the node."""
+        self.stop()
+        return super().destroy_node()
+
+
+def main(args=None) -> None:
+    """Entry point of ``ros2 run bearing_sim_ros bearing_sim``."""
+    def report(nodes):
+        for node in nodes:
+            node.stop()
+            print(f'[bearing_sim] stopped after {node.sim.samples_produced} samples '
+                  f'({node.overruns} overruns)', file=sys.stderr)
+    sys.exit(spin_nodes(lambda: [BearingSimNode()], args=args, on_stop=report))
+
+
+if __name__ == '__main__':
+    main()

@@ -1,0 +1,69 @@
+# Copyright 2026 The bearing_sim_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""Process entry helper shared by the nodes: spin until SIGINT or SIGTERM, then clean up.
+
+rclpy's own SIGTERM handling chains to the default handler, which can kill the process before
+``finally`` blocks run (a recorder would lose its bag). Here both signals just set a flag; the
+executor spins with a short timeout, notices it, and every node is destroyed in order.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+import signal
+import sys
+import threading
+
+import rclpy
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
+
+
+def spin_nodes(make_nodes: Callable[[], Sequence[Node]], args=None,
+               on_stop: Callable[[Sequence[Node]], None] | None = None) -> int:
+    """Create nodes with ``make_nodes`` and spin them until SIGINT/SIGTERM.
+
+    Parameters
+    ----------
+    make_nodes : callable
+        Returns the nodes to spin (called after ``rclpy.init``).
+    args : list of str, optional
+        Command-line arguments (``--ros-args`` ...), as for ``rclpy.init``.
+    on_stop : callable, optional
+        Called with the nodes after spinning stops and before they are destroyed.
+
+    Returns
+    -------
+    int
+        Process exit status: 0 after a signal, 1 if the nodes could not be created.
+    """
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    stop = threading.Event()
+    previous = {sig: signal.signal(sig, lambda *_: stop.set())
+                for sig in (signal.SIGINT, signal.SIGTERM)}
+    executor = SingleThreadedExecutor()
+    nodes: Sequence[Node] = ()
+    status = 0
+    try:
+        nodes = make_nodes()
+        for node in nodes:
+            executor.add_node(node)
+        while not stop.is_set() and rclpy.ok():
+            executor.spin_once(timeout_sec=0.1)
+    except ExternalShutdownException:
+        pass
+    except SystemExit as err:            # a node refused its configuration
+        print(err, file=sys.stderr)
+        status = 1
+    finally:
+        if on_stop is not None and nodes:
+            on_stop(nodes)
+        for node in nodes:
+            executor.remove_node(node)
+            node.destroy_node()
+        executor.shutdown(timeout_sec=2.0)
+        rclpy.try_shutdown()
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+    return status

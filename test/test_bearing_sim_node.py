@@ -1,0 +1,201 @@
+# Copyright 2026 The bearing_sim_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The bearing_sim node over DDS: real nodes in another process, on the run's own domain."""
+
+import signal
+import sys
+
+import numpy as np
+import pytest
+
+from bearing_sim_ros.bag.layout import decode_points, stamp_ns
+from bearing_sim_ros.dsp.envelope import squared_envelope_spectrum
+
+pytestmark = pytest.mark.ros
+
+BATCH_NS = 100_000_000       # 1200 samples at 12 kHz
+
+
+def start_sim(processes, *ros_args, name='bearing_sim'):
+    return processes.start_python(
+        ['-m', 'bearing_sim_ros.nodes.bearing_sim', '--ros-args', *ros_args], name=name)
+
+
+class AccelSink:
+    """Collect vibration/accel batches and the per-batch side topics of one namespace."""
+
+    def __init__(self, node, ns=''):
+        from diagnostic_msgs.msg import DiagnosticStatus
+        from rclpy.qos import qos_profile_sensor_data
+        from sensor_msgs.msg import PointCloud2
+        from std_msgs.msg import Float64
+
+        self.node = node
+        self.batches = []          # (stamp_ns, receive_ns, samples (N, 2))
+        self.speeds = []
+        self.slips = []
+        self.truth = []
+        prefix = f'{ns}/' if ns else ''
+        # Best-effort on purpose: a sensor-data QoS subscriber must still connect.
+        node.create_subscription(PointCloud2, prefix + 'vibration/accel', self._on_accel,
+                                 qos_profile_sensor_data if ns else 100)
+        node.create_subscription(Float64, prefix + 'vibration/shaft_speed',
+                                 lambda m: self.speeds.append(m.data), 100)
+        node.create_subscription(Float64, prefix + 'vibration/cage_slip',
+                                 lambda m: self.slips.append(m.data), 100)
+        node.create_subscription(DiagnosticStatus, prefix + 'vibration/ground_truth',
+                                 lambda m: self.truth.append(
+                                     {kv.key: kv.value for kv in m.values}), 100)
+
+    def _on_accel(self, msg):
+        now = self.node.get_clock().now().nanoseconds
+        self.batches.append((stamp_ns(msg.header.stamp), now, decode_points(msg), msg))
+
+    def stamps(self):
+        return np.array([b[0] for b in self.batches], dtype=np.int64)
+
+    def samples(self):
+        return np.concatenate([b[2] for b in self.batches])
+
+
+def set_params(ros, node, target, values):
+    from rclpy.parameter import Parameter
+    from rclpy.parameter_client import AsyncParameterClient
+
+    client = AsyncParameterClient(node, target)
+    assert client.wait_for_services(timeout_sec=20.0), f'no parameter services on {target}'
+    future = client.set_parameters([Parameter(k, value=v) for k, v in values.items()])
+    assert ros.spin_until(future.done, timeout=20.0)
+    return future.result().results
+
+
+def assert_contiguous(stamps):
+    steps = np.diff(stamps)
+    assert np.all(steps == BATCH_NS), f'stamp steps {sorted(set(steps.tolist()))}'
+
+
+def test_stream_is_contiguous_real_time_and_decodes(ros, processes):
+    proc = start_sim(processes, '-p', 'defect.location:=outer')
+    node = ros.node('sink')
+    sink = AccelSink(node)
+    assert ros.spin_until(lambda: len(sink.batches) >= 1, timeout=60.0), \
+        processes.log_of(proc)
+    ros.spin_until(lambda: len(sink.batches) >= 81, timeout=30.0)     # >= 8 s of stream
+    assert len(sink.batches) >= 81
+    assert_contiguous(sink.stamps())
+    stamp, _, data, msg = sink.batches[0]
+    assert data.shape == (1200, 2) and data.dtype == np.float32
+    assert [f.name for f in msg.fields] == ['accel_x', 'accel_y']
+    assert msg.height == 1 and msg.point_step == 8 and not msg.is_bigendian and msg.is_dense
+    assert msg.header.frame_id == 'bearing_housing'
+    # Samples per wall-clock second: slope of receive time against sample index.
+    index = np.arange(len(sink.batches)) * 1200
+    recv = np.array([b[1] for b in sink.batches], dtype=float) * 1e-9
+    slope = np.polyfit(index, recv - recv[0], 1)[0]
+    assert 1.0 / slope == pytest.approx(12000, rel=0.005)
+    # Side topics once per batch, with physical values.
+    assert len(sink.speeds) >= len(sink.batches) - 2
+    assert sink.speeds[-1] == pytest.approx(1750 * 2 * np.pi / 60)
+    assert 0 < sink.slips[-1] < 0.01
+    truth = sink.truth[-1]
+    assert truth['defect.location'] == 'outer'
+    assert float(truth['bpfo_hz']) == pytest.approx(104.4, abs=0.1)
+    impacts = [int(t) for t in truth['impact_stamps_ns'].split(',') if t]
+    batch_stamp = int(truth['batch_stamp_ns'])
+    assert len(impacts) == int(truth['impact_count']) >= 9
+    assert all(batch_stamp <= t < batch_stamp + BATCH_NS for t in impacts)
+    assert processes.stop(proc, signal.SIGINT) == 0
+
+
+def test_speed_change_moves_bpfo_without_a_gap(ros, processes):
+    proc = start_sim(processes, '-p', 'defect.location:=outer')
+    node = ros.node('tuner')
+    sink = AccelSink(node)
+    assert ros.spin_until(lambda: len(sink.batches) >= 25, timeout=60.0), \
+        processes.log_of(proc)
+    results = set_params(ros, node, '/bearing_sim', {'shaft_speed_rpm': 1400.0})
+    assert results[0].successful, results[0].reason
+    n_before = len(sink.batches)
+    ros.spin_until(lambda: len(sink.batches) >= n_before + 35, timeout=30.0)
+    assert_contiguous(sink.stamps())
+    fs = 12000
+
+    def bpfo_peak(samples):
+        f, a = squared_envelope_spectrum(samples[:, 1].astype(float), fs, band=(4250, 5750))
+        keep = (f > 60) & (f < 140)
+        return f[keep][np.argmax(a[keep])]
+
+    before = sink.samples()[: (n_before - 5) * 1200][-2 * fs:]
+    after = sink.samples()[-2 * fs:]
+    truth_after = float(sink.truth[-1]['bpfo_hz'])
+    assert truth_after == pytest.approx(104.4 * 1400 / 1750, rel=0.01)
+    assert bpfo_peak(before) == pytest.approx(104.4, rel=0.01)
+    assert bpfo_peak(after) == pytest.approx(truth_after, rel=0.01)
+    assert sink.speeds[-1] == pytest.approx(1400 * 2 * np.pi / 60)
+
+
+BAD_CHANGES = [
+    ({'radial_load': -5.0}, 'radial_load'),
+    ({'defect.width': 9e-3}, 'defect.width'),
+    ({'defect.location': 'cage'}, 'defect.location'),
+    ({'shaft_speed_rpm': 50000.0}, 'shaft_speed_rpm'),
+    ({'radial_load': 'heavy'}, 'type'),
+    ({'shaft_speed_rpm': 1800}, 'type'),             # an integer for a double parameter
+    ({'sample_rate': 48000}, 'sample_rate'),          # read-only
+    ({'bearing.ball_count': 10}, 'bearing.ball_count'),
+]
+
+
+def test_invalid_changes_are_refused_with_a_reason_and_the_stream_goes_on(ros, processes):
+    proc = start_sim(processes, '-p', 'defect.location:=inner')
+    node = ros.node('breaker')
+    sink = AccelSink(node)
+    assert ros.spin_until(lambda: len(sink.batches) >= 3, timeout=60.0), \
+        processes.log_of(proc)
+    for change, fragment in BAD_CHANGES:
+        (result,) = set_params(ros, node, '/bearing_sim', change)
+        assert not result.successful, change
+        assert fragment in result.reason, (change, result.reason)
+    n = len(sink.batches)
+    ros.spin_until(lambda: len(sink.batches) >= n + 5, timeout=20.0)
+    assert_contiguous(sink.stamps())
+    truth = sink.truth[-1]
+    assert truth['defect.location'] == 'inner' and float(truth['radial_load']) == 450.0
+    assert proc.poll() is None
+
+
+def test_two_namespaced_bearings_publish_independently(ros, processes):
+    a = start_sim(processes, '-r', '__ns:=/line1/pump1', '-p', 'shaft_speed_rpm:=1500.0',
+                  name='pump1')
+    b = start_sim(processes, '-r', '__ns:=/line2/pump2', '-p', 'shaft_speed_rpm:=1797.0',
+                  '-p', 'defect.location:=inner', name='pump2')
+    node = ros.node('fleet')
+    sink_a = AccelSink(node, '/line1/pump1')
+    sink_b = AccelSink(node, '/line2/pump2')
+    ok = ros.spin_until(lambda: len(sink_a.batches) >= 10 and len(sink_b.batches) >= 10,
+                        timeout=60.0)
+    assert ok, processes.log_of(a) + processes.log_of(b)
+    assert_contiguous(sink_a.stamps())
+    assert_contiguous(sink_b.stamps())
+    assert sink_a.speeds[-1] == pytest.approx(1500 * 2 * np.pi / 60)
+    assert sink_b.speeds[-1] == pytest.approx(1797 * 2 * np.pi / 60)
+    assert sink_a.truth[-1]['defect.location'] == 'none'
+    assert sink_b.truth[-1]['defect.location'] == 'inner'
+    (result,) = set_params(ros, node, '/line1/pump1/bearing_sim', {'radial_load': 800.0})
+    assert result.successful
+    assert processes.stop(a, signal.SIGTERM) == 0
+    n_b = len(sink_b.batches)
+    assert ros.spin_until(lambda: len(sink_b.batches) >= n_b + 5, timeout=20.0)
+    assert processes.stop(b, signal.SIGINT) == 0
+
+
+def test_bad_startup_parameter_exits_with_a_clear_message(processes):
+    proc = start_sim(processes, '-p', 'defect.width:=0.009')
+    assert proc.wait(timeout=60) != 0
+    log = processes.log_of(proc)
+    assert 'defect.width' in log
+    assert 'Traceback' not in log, log
+
+
+if __name__ == '__main__':
+    sys.exit(pytest.main([__file__, '-v']))
