@@ -9,7 +9,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 PIP := $(BIN)/python -m pip --disable-pip-version-check --no-input
-DEMO_ARGS ?=
+DEMO_ARGS ?= --duration 20 --record out/demo_bag
 
 .PHONY: setup demo test bench clean
 
@@ -21,9 +21,12 @@ $(STAMP): requirements.txt setup.py setup.cfg package.xml
 		"bearing_sim_ros needs Python 3.11 (ROS 2 Jazzy wheels); got " + sys.version'
 	$(PIP) install -q -r requirements.txt
 	$(PIP) install -q --no-deps --no-build-isolation -e .
+	@# ament_python puts executables in lib/<package> (for ros2 run); link them onto PATH too.
+	@for exe in $(VENV)/lib/bearing_sim_ros/*; do ln -sf "../lib/bearing_sim_ros/$${exe##*/}" $(BIN)/; done
 	@touch $@
 
 demo: $(STAMP)
+	@rm -rf out/demo_bag
 	$(BIN)/bearing-sim run $(DEMO_ARGS)
 
 test: $(STAMP)

@@ -34,6 +34,8 @@ setup(
             'recorder = bearing_sim_ros.nodes.recorder:main',
             'replay = bearing_sim_ros.nodes.replay:main',
             'envelope_analyzer = bearing_sim_ros.nodes.envelope_analyzer:main',
+            'alarm_monitor = bearing_sim_ros.nodes.alarm_monitor:main',
+            'bearing-sim = bearing_sim_ros.cli:main',
         ],
     },
 )

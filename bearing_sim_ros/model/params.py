@@ -239,3 +239,41 @@ def _check_consistency(p: Mapping[str, Any]) -> None:
         raise ParameterError('bearing.cage_land_radius',
                              f'{p["bearing.cage_land_radius"]:g} m must exceed the pitch radius '
                              f'{0.5 * big_d:g} m (outer-race guided cage)')
+
+
+def load_param_file(path) -> dict[str, Any]:
+    """Read a ROS 2 parameter file (``config/*.yaml``) into a flat ``{name: value}`` dict.
+
+    Accepts the ``ros2 run --params-file`` layout: ``<node or /**>: ros__parameters: {...}``,
+    with dotted names written flat (``defect.location: outer``) or nested
+    (``defect: {location: outer}``). Entries of every node key are merged in file order. Values
+    are validated against the schema.
+
+    Raises
+    ------
+    ParameterError
+        For an unknown name or a bad value (naming it); ``ValueError`` for a file that is not a
+        parameter file.
+    """
+    import yaml
+
+    with open(path, encoding='utf-8') as fh:
+        doc = yaml.safe_load(fh)
+    if not isinstance(doc, dict):
+        raise ValueError(f'{path}: not a ROS parameter file (expected "<node>: ros__parameters:")')
+    flat: dict[str, Any] = {}
+
+    def walk(prefix: str, tree: Mapping[str, Any]) -> None:
+        for key, value in tree.items():
+            name = f'{prefix}{key}'
+            if isinstance(value, Mapping):
+                walk(name + '.', value)
+            else:
+                flat[name] = value
+
+    for node, body in doc.items():
+        if not isinstance(body, Mapping) or not isinstance(body.get('ros__parameters'), Mapping):
+            raise ValueError(f'{path}: entry {node!r} has no "ros__parameters" mapping')
+        walk('', body['ros__parameters'])
+    validate(flat)
+    return flat

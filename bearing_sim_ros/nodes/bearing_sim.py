@@ -270,7 +270,7 @@ class BearingSimNode(Node):
 
 def main(args=None) -> None:
     """Entry point of ``ros2 run bearing_sim_ros bearing_sim``."""
-    def report(nodes):
+    def report(nodes, _executor):
         for node in nodes:
             node.stop()
             print(f'[bearing_sim] stopped after {node.sim.samples_produced} samples '

@@ -13,6 +13,7 @@ from collections.abc import Callable, Sequence
 import signal
 import sys
 import threading
+import time
 
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
@@ -21,7 +22,8 @@ from rclpy.signals import SignalHandlerOptions
 
 
 def spin_nodes(make_nodes: Callable[[], Sequence[Node]], args=None,
-               on_stop: Callable[[Sequence[Node]], None] | None = None) -> int:
+               on_stop: Callable[[Sequence[Node], SingleThreadedExecutor], None] | None = None,
+               duration: float | None = None) -> int:
     """Create nodes with ``make_nodes`` and spin them until SIGINT/SIGTERM.
 
     Parameters
@@ -31,7 +33,10 @@ def spin_nodes(make_nodes: Callable[[], Sequence[Node]], args=None,
     args : list of str, optional
         Command-line arguments (``--ros-args`` ...), as for ``rclpy.init``.
     on_stop : callable, optional
-        Called with the nodes after spinning stops and before they are destroyed.
+        Called with the nodes and the executor after spinning stops and before the nodes are
+        destroyed (e.g. to drain a recorder).
+    duration : float, optional
+        Stop by itself after this many seconds.
 
     Returns
     -------
@@ -49,8 +54,11 @@ def spin_nodes(make_nodes: Callable[[], Sequence[Node]], args=None,
         nodes = make_nodes()
         for node in nodes:
             executor.add_node(node)
+        deadline = None if duration is None else time.monotonic() + duration
         while not stop.is_set() and rclpy.ok():
             executor.spin_once(timeout_sec=0.1)
+            if deadline is not None and time.monotonic() >= deadline:
+                break
     except ExternalShutdownException:
         pass
     except SystemExit as err:            # a node refused its configuration
@@ -58,7 +66,7 @@ def spin_nodes(make_nodes: Callable[[], Sequence[Node]], args=None,
         status = 1
     finally:
         if on_stop is not None and nodes:
-            on_stop(nodes)
+            on_stop(nodes, executor)
         for node in nodes:
             executor.remove_node(node)
             node.destroy_node()

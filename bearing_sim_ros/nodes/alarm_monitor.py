@@ -1,0 +1,70 @@
+# Copyright 2026 The bearing_sim_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""``alarm_monitor``: print alarm transitions of ``vibration/alarms`` as one line each.
+
+Used by ``bearing-sim run``; handy on its own to watch a fleet (``-r __ns:=/line3/pump7``).
+The topic is transient-local, so the monitor also prints the current state when it starts.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+import sys
+import time
+
+from diagnostic_msgs.msg import DiagnosticStatus
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+from bearing_sim_ros.nodes.runtime import spin_nodes
+
+LEVELS = {DiagnosticStatus.OK: 'OK', DiagnosticStatus.WARN: 'WARN',
+          DiagnosticStatus.ERROR: 'ERROR', DiagnosticStatus.STALE: 'STALE'}
+ALARM_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+class AlarmMonitor(Node):
+    """Subscribe to ``vibration/alarms`` and report each level change."""
+
+    def __init__(self, print_fn: Callable[[str], None] | None = None, **kwargs):
+        super().__init__('alarm_monitor', **kwargs)
+        self._print = print_fn or (lambda line: print(line, flush=True))
+        self._levels: dict[str, bytes] = {}
+        self.transitions: list[tuple[float, str, str, str]] = []
+        self._t0 = time.monotonic()
+        self.create_subscription(DiagnosticStatus, 'vibration/alarms', self._on_alarm, ALARM_QOS)
+
+    def _on_alarm(self, msg: DiagnosticStatus) -> None:
+        before = self._levels.get(msg.name)
+        if before == msg.level:
+            return
+        self._levels[msg.name] = msg.level
+        if before is None and msg.level == DiagnosticStatus.STALE:
+            return          # the analyzer's start-up state is not news
+        elapsed = time.monotonic() - self._t0
+        values = {kv.key: kv.value for kv in msg.values}
+        detail = ', '.join(f'{k} {values[k]}' for k in ('expected_hz', 'peak_hz', 'snr_db')
+                           if k in values)
+        old = LEVELS.get(before, 'none')
+        new = LEVELS.get(msg.level, str(msg.level))
+        self.transitions.append((elapsed, msg.name, old, new))
+        self._print(f'[{elapsed:7.1f} s] {msg.name}: {old} -> {new}  {msg.message}'
+                    + (f' ({detail})' if detail else ''))
+
+    def summary(self) -> str:
+        """One line with the final level of every mode seen."""
+        if not self._levels:
+            return 'alarms: none received'
+        parts = [f'{name.rsplit(": ", 1)[-1]} {LEVELS.get(level, "?")}'
+                 for name, level in sorted(self._levels.items())]
+        return 'final alarm levels: ' + ', '.join(parts)
+
+
+def main(args=None) -> None:
+    """Entry point of ``ros2 run bearing_sim_ros alarm_monitor``."""
+    sys.exit(spin_nodes(lambda: [AlarmMonitor()], args=args))
+
+
+if __name__ == '__main__':
+    main()

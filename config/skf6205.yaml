@@ -1,0 +1,45 @@
+# SKF 6205-2RS JEM (the CWRU drive-end bearing) with every bearing_sim parameter at its
+# default. Units are SI unless the name says otherwise. Load with
+#   ros2 run bearing_sim_ros bearing_sim --ros-args --params-file config/skf6205.yaml
+# "/**" applies to the node under any name or namespace.
+/**:
+  ros__parameters:
+    sample_rate: 12000  # Accelerometer sample rate (read-only while running) [Hz]
+    batch_size: 1200  # Samples per published batch [samples]
+    time_scale: 1.0  # Simulated seconds per wall-clock second (1 = real time)
+    frame_id: bearing_housing  # header.frame_id of the published messages
+    shaft_speed_rpm: 1750.0  # Shaft speed [rpm]
+    radial_load: 450.0  # Radial load on the shaft, acting towards 6 o'clock (-y) [N]
+    defect.location: none  # Local defect: none, outer race, inner race or one ball
+    defect.width: 0.0001778  # Defect width B in the rolling direction (eq. 8-9) [m]
+    defect.depth: 0.0001778  # Defect depth; limits the additional displacement of eq. 8 [m]
+    defect.angle_deg: 180.0  # Defect position from +y (12 o'clock): outer race fixed angle (180 = 6 o'clock, centre of the load zone), inner race/ball initial angle [deg]
+    bearing.ball_diameter: 0.00794  # Ball diameter d [m]
+    bearing.pitch_diameter: 0.03904  # Pitch diameter D [m]
+    bearing.ball_count: 9  # Number of balls z
+    bearing.contact_angle_deg: 0.0  # Nominal contact angle [deg]
+    bearing.radial_clearance: 2.0e-05  # Radial clearance c' [m]
+    bearing.inner_groove_conformity: 0.52  # Inner groove radius / ball diameter
+    bearing.outer_groove_conformity: 0.52  # Outer groove radius / ball diameter
+    bearing.youngs_modulus: 208000000000.0  # Young's modulus E of balls and races [Pa]
+    bearing.poisson_ratio: 0.3  # Poisson's ratio
+    bearing.density: 7850.0  # Density of the balls [kg/m^3]
+    bearing.shaft_mass: 1.0  # Mass M of inner race + shaft share (eq. 36-37) [kg]
+    bearing.structural_damping: 100.0  # Damping c_h of the support (eq. 29, Table 1) [N s/m]
+    bearing.cage_mass: 0.012  # Cage mass [kg]
+    bearing.cage_land_radius: 0.023  # Radius R1 of the cage centring surface (eq. 14) [m]
+    bearing.cage_land_width: 0.002  # Width B1 of the cage centring surface (eq. 12-13) [m]
+    bearing.cage_clearance: 0.00025  # Cage guide clearance c1 (eq. 12-13, 15) [m]
+    bearing.cage_eccentricity: 0.5  # Relative eccentricity epsilon of the cage (eq. 15)
+    lubricant.viscosity: 0.02  # Dynamic viscosity eta0 at the operating temperature [Pa s]
+    lubricant.pressure_viscosity: 2.0e-08  # Pressure-viscosity coefficient alpha [1/Pa]
+    lubricant.density: 870.0  # Lubricant density [kg/m^3]
+    lubricant.ball_drag_coefficient: 2.0  # Effective drag coefficient of a ball moving through the oil/air mixture (churning; sets the cage drag, hence the slip level)
+    lubricant.traction_max: 0.02  # Limiting traction coefficient of eq. 34
+    lubricant.traction_slope: 0.4  # Initial slope of the traction curve d mu / d v (eq. 34 made continuous) [s/m]
+    sensor.resonance_hz: 5000.0  # Housing resonance excited by defect impacts [Hz]
+    sensor.resonance_damping: 0.05  # Damping ratio of the housing resonance
+    sensor.resonance_gain: 4.0  # Peak gain of the resonance path (0 = off)
+    noise.accel_std: 0.05  # Standard deviation of white measurement noise [m/s^2]
+    seed: 0  # Seed of the measurement noise (same seed + params = same output)
+    solver.substeps: 9  # RK4 steps per sample; dt = 1 / (sample_rate * substeps) (9 at 12 kHz gives 9.26 us, the paper's 1e-5 s step rounded to divide the sample period)

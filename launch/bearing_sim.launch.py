@@ -1,0 +1,45 @@
+# Copyright 2026 The bearing_sim_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""Launch one virtual bearing (for a full ROS 2 Jazzy install).
+
+    ros2 launch bearing_sim_ros bearing_sim.launch.py
+    ros2 launch bearing_sim_ros bearing_sim.launch.py scenario:=demo_outer_race.yaml \
+        namespace:=/line3/pump7
+
+``params_file`` (default: the package's skf6205.yaml, every parameter at its default) is loaded
+first, then ``scenario`` (a file in the package's config/ folder, or an absolute path).
+"""
+
+import os
+
+from ament_index_python.packages import get_package_share_directory
+from launch import LaunchDescription
+from launch.actions import DeclareLaunchArgument, OpaqueFunction
+from launch.substitutions import LaunchConfiguration
+from launch_ros.actions import Node
+
+
+def _sim_node(context):
+    config_dir = os.path.join(get_package_share_directory('bearing_sim_ros'), 'config')
+    files = [LaunchConfiguration('params_file').perform(context)]
+    scenario = LaunchConfiguration('scenario').perform(context)
+    if scenario:
+        files.append(scenario if os.path.isabs(scenario) else os.path.join(config_dir, scenario))
+    return [Node(package='bearing_sim_ros', executable='bearing_sim', name='bearing_sim',
+                 namespace=LaunchConfiguration('namespace'), parameters=files, output='screen',
+                 emulate_tty=True)]
+
+
+def generate_launch_description():
+    """Declare the arguments and the bearing_sim node."""
+    config_dir = os.path.join(get_package_share_directory('bearing_sim_ros'), 'config')
+    return LaunchDescription([
+        DeclareLaunchArgument('namespace', default_value='',
+                              description='namespace of this bearing, e.g. /line3/pump7'),
+        DeclareLaunchArgument('params_file',
+                              default_value=os.path.join(config_dir, 'skf6205.yaml'),
+                              description='full parameter file'),
+        DeclareLaunchArgument('scenario', default_value='',
+                              description='scenario file applied on top (config/ name or path)'),
+        OpaqueFunction(function=_sim_node),
+    ])
