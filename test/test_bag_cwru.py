@@ -152,6 +152,7 @@ def test_cdr_is_what_rclpy_reads_and_writes(ir_bag):
     store = get_typestore(Stores.ROS2_JAZZY)
     again = store.deserialize_cdr(serialization.serialize_message(msg),
                                   'sensor_msgs/msg/PointCloud2')
-    assert len(serialization.serialize_message(msg)) == len(first.data)
+    size = len(serialization.serialize_message(msg))
+    assert len(first.data) == size + (-size % 4)  # stored as DDS delivers it: 4-byte padded
     np.testing.assert_array_equal(again.data, np.frombuffer(bytes(msg.data), np.uint8))
     assert stamp_ns(again.header.stamp) == 0 and again.header.frame_id == 'bearing_housing'

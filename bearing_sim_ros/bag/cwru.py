@@ -278,6 +278,15 @@ def _rate(rec: str, sample_rate: int | None, path: Path) -> tuple[int, str]:
     return int(rate), source
 
 
+def _dds_payload(cdr) -> bytes:
+    """CDR bytes padded with zeros to a multiple of 4, as DDS delivers (and rosbag2 stores) them.
+
+    Replaying the bag then gives subscribers exactly the stored bytes.
+    """
+    data = bytes(cdr)
+    return data + bytes(-len(data) % 4)
+
+
 def _sha256(path: Path) -> str:
     digest = hashlib.sha256()
     with open(path, 'rb') as fh:
@@ -349,8 +358,8 @@ def write_bag(rec: CwruRecord, out: os.PathLike | str, batch_size: int | None = 
             '', False, f'imported from CWRU record {rec.record} ({rec.path.name}); no simulator'))
         bag.add_metadata(runinfo.GEOMETRY, runinfo.geometry_record(geometry))
         bag.add_metadata(runinfo.CWRU, cwru)
-        speed = store.serialize_cdr(t['std_msgs/msg/Float64'](data=rec.shaft_speed),
-                                    'std_msgs/msg/Float64').tobytes()
+        speed = _dds_payload(store.serialize_cdr(t['std_msgs/msg/Float64'](
+            data=rec.shaft_speed), 'std_msgs/msg/Float64'))
         for first in range(0, len(values), batch):
             chunk = values[first:first + batch]
             points = np.zeros((len(chunk), 2), dtype=np.float32)
@@ -364,7 +373,7 @@ def write_bag(rec: CwruRecord, out: os.PathLike | str, batch_size: int | None = 
                 height=1, width=len(chunk), fields=fields, is_bigendian=False, point_step=8,
                 row_step=8 * len(chunk),
                 data=np.frombuffer(encode_points(points), dtype=np.uint8), is_dense=True)
-            data = store.serialize_cdr(msg, 'sensor_msgs/msg/PointCloud2').tobytes()
+            data = _dds_payload(store.serialize_cdr(msg, 'sensor_msgs/msg/PointCloud2'))
             bag.write(accel_topic, data, log_time=stamp, publish_time=stamp)
             bag.write(speed_topic, speed, log_time=stamp, publish_time=stamp)
         return bag.close()

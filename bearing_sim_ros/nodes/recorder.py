@@ -229,6 +229,8 @@ class Recorder(Node):
         if changed:
             stamp = event.stamp.sec * 1_000_000_000 + event.stamp.nanosec
             self._metadata(runinfo.PARAMETER_CHANGE, runinfo.change_record(changed, stamp))
+            self.get_logger().info(f'stored parameter change of {self.sim_name}: '
+                                   f'{", ".join(sorted(changed))}')
 
     def _metadata(self, name: str, data: dict[str, str]) -> None:
         if self.failed:
@@ -265,7 +267,12 @@ class Recorder(Node):
 
 def main(args=None) -> int:
     """Run the recorder until SIGINT/SIGTERM; exit status 1 if the bag could not be written."""
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    try:
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    except RuntimeError as err:  # rclpy._rclpy_pybind11.RCLError
+        print(f'error: invalid ROS arguments ({err}); values with ":=" or spaces need '
+              'quotes, e.g. -p "remap:=[\'/a:=/b\']"', file=sys.stderr)
+        return 1
     stop = stop_on_signals()
     try:
         node = Recorder()

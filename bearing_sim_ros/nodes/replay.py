@@ -132,7 +132,12 @@ class Replay(Node):
 
 def main(args=None) -> int:
     """Replay until the bag ends (or SIGINT/SIGTERM); exit status 2 if the bag is refused."""
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    try:
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    except RuntimeError as err:  # rclpy._rclpy_pybind11.RCLError
+        print(f'error: invalid ROS arguments ({err}); values with ":=" or spaces need '
+              'quotes, e.g. -p "remap:=[\'/a:=/b\']"', file=sys.stderr)
+        return 2
     stop = stop_on_signals()
     logger = rclpy.logging.get_logger('replay')
     try:

@@ -1,0 +1,160 @@
+# Copyright 2026 The bearing_sim_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The recorder node over DDS: complete bags on SIGINT/SIGTERM, recovery after SIGKILL."""
+
+from __future__ import annotations
+
+import signal
+import time
+
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
+import numpy as np
+import pytest
+from rclpy.parameter import Parameter
+from ros_bag_helpers import (
+    NAMESPACE,
+    T0,
+    Source,
+    accel_msg,
+    fake_sim,
+    wait_for_exit,
+    wait_for_log,
+)
+from rosbags.highlevel import AnyReader
+
+from bearing_sim_ros.bag import runinfo
+from bearing_sim_ros.bag.errors import BagTruncatedError
+from bearing_sim_ros.bag.layout import decode_points, stamp_ns
+from bearing_sim_ros.bag.reader import BagReader
+from bearing_sim_ros.bag.recover import recover
+from bearing_sim_ros.bag.scan import scan
+from bearing_sim_ros.model.params import defaults
+
+pytestmark = pytest.mark.ros
+
+ACCEL = f'{NAMESPACE}/vibration/accel'
+SPEED = f'{NAMESPACE}/vibration/shaft_speed'
+SLIP = f'{NAMESPACE}/vibration/cage_slip'
+
+
+def start_recorder(processes, out, *params):
+    args = ['-m', 'bearing_sim_ros.nodes.recorder', '--ros-args', '-r', f'__ns:={NAMESPACE}',
+            '-p', f'output:={out}', '-p', 'discovery_period:=0.2']
+    for p in params:
+        args += ['-p', p]
+    return processes.start_python(args, name='recorder')
+
+
+def check_stream(bag, batches):
+    """Check counts, contiguous stamps and content with rosbags and with the mcap reader."""
+    with AnyReader([bag]) as reader:
+        counts = {c.topic: c.msgcount for c in reader.connections}
+        stamps, first = [], None
+        for conn, _, raw in reader.messages(
+                connections=[c for c in reader.connections if c.topic == ACCEL]):
+            msg = reader.deserialize(raw, conn.msgtype)
+            stamps.append(stamp_ns(msg.header.stamp))
+            if first is None:
+                first = decode_points(msg)
+    assert counts[ACCEL] == counts[SPEED] == counts['/diagnostics'] == batches
+    assert stamps[0] == T0 and np.all(np.diff(stamps) == 100_000_000)
+    np.testing.assert_array_equal(first, decode_points(accel_msg(0)))
+    mcap_file = next(bag.glob('*.mcap'))
+    with open(mcap_file, 'rb') as fh:
+        decoded = {}
+        for _, channel, _, msg in make_reader(
+                fh, decoder_factories=[DecoderFactory()]).iter_decoded_messages():
+            decoded.setdefault(channel.topic, []).append(msg)
+    assert [m.data for m in decoded[SPEED]] == pytest.approx(
+        [183.26 + 0.01 * k for k in range(batches)])
+    assert decoded['/diagnostics'][-1].status[0].message == f'batch {batches - 1}'
+
+
+def test_records_a_run_with_its_configuration(ros, processes, tmp_path):
+    out = tmp_path / 'run'
+    sim = fake_sim(ros)
+    source = Source(ros)
+    rec = start_recorder(processes, out)
+    source.wait_matched([source.accel, source.speed, source.diag])
+    source.publish(40)
+    source.wait_acked([source.accel, source.speed, source.diag])
+    # A topic that appears during the run is found by the periodic discovery.
+    from std_msgs.msg import Float64
+    slip = source.node.create_publisher(Float64, 'vibration/cage_slip', 10)
+    source.wait_matched([slip])
+    for k in range(5):
+        slip.publish(Float64(data=0.01 * k))
+    source.wait_acked([slip])
+    assert wait_for_log(processes, rec, 'parameters of /line3/pump7/bearing_sim')
+    sim.set_parameters([Parameter('radial_load', value=900.0)])
+    assert wait_for_log(processes, rec, 'parameter change of /line3/pump7/bearing_sim: '
+                                        'radial_load')
+    assert processes.stop(rec, signal.SIGINT) == 0, processes.log_of(rec)
+
+    check_stream(out, 40)
+    reader = BagReader(out)
+    assert reader.topics[SLIP].message_count == 5
+    assert 'Traceback' not in processes.log_of(rec)
+    params = runinfo.decoded(reader.metadata_record(runinfo.PARAMETERS))
+    expected = defaults(include_node=True)
+    assert set(expected) <= set(params)
+    assert all(params[k] == pytest.approx(v) if isinstance(v, float) else params[k] == v
+               for k, v in expected.items())
+    geometry = runinfo.decoded(reader.metadata_record(runinfo.GEOMETRY))
+    assert geometry['sample_rate'] == 12000
+    assert geometry['ratio.bpfi'] == pytest.approx(5.4152, abs=1e-3)
+    assert reader.metadata_record(runinfo.SOURCE)['available'] == 'true'
+    run = reader.metadata_record(runinfo.RUN)
+    assert run['package_version'] == __import__('bearing_sim_ros').__version__
+    assert run['namespace'] == NAMESPACE
+    assert reader.topics[ACCEL].offered_qos[0].reliable
+    change = reader.metadata_record(runinfo.PARAMETER_CHANGE)
+    assert change is not None and runinfo.decode_value(change['radial_load']) == 900.0
+
+
+def test_sigterm_finishes_the_bag_and_notes_a_missing_sim(ros, processes, tmp_path):
+    out = tmp_path / 'nosim'
+    source = Source(ros)
+    rec = start_recorder(processes, out, 'sim_timeout:=0.5', 'chunk_interval:=5.0')
+    source.wait_matched([source.accel, source.speed, source.diag])
+    source.publish(25)
+    source.wait_acked([source.accel, source.speed, source.diag])
+    assert wait_for_log(processes, rec, 'no parameter services')
+    assert processes.stop(rec, signal.SIGTERM) == 0, processes.log_of(rec)
+    check_stream(out, 25)  # the open chunk was written at shutdown: nothing lost
+    source_record = BagReader(out).metadata_record(runinfo.SOURCE)
+    assert source_record['available'] == 'false'
+    assert 'no parameter services' in source_record['reason']
+    assert BagReader(out).metadata_record(runinfo.PARAMETERS) is None
+
+
+def test_sigkill_leaves_a_recoverable_bag(ros, processes, tmp_path):
+    out = tmp_path / 'killed'
+    source = Source(ros)
+    rec = start_recorder(processes, out, 'chunk_interval:=0.2', 'sim_timeout:=0.5')
+    source.wait_matched([source.accel, source.speed, source.diag])
+    source.publish(30)
+    source.wait_acked([source.accel, source.speed, source.diag])
+    mcap_file = out / 'killed_0.mcap'
+    deadline = time.monotonic() + 30
+    while time.monotonic() < deadline and scan(mcap_file).messages < 90:
+        time.sleep(0.1)  # wait for the time-based chunk flush, then kill
+    processes.stop(rec, signal.SIGKILL)
+    assert rec.returncode == -signal.SIGKILL
+    assert not (out / 'metadata.yaml').exists()
+    with pytest.raises(BagTruncatedError, match='90 messages'):
+        BagReader(out)
+    report = recover(out)
+    assert report.messages_recovered == 90
+    check_stream(out, 30)
+
+
+def test_unwritable_output_is_a_clear_error(processes, tmp_path):
+    blocker = tmp_path / 'file'
+    blocker.write_text('not a directory')
+    rec = start_recorder(processes, blocker / 'bag')
+    assert wait_for_exit(rec) == 1
+    log = processes.log_of(rec)
+    assert 'cannot create bag directory' in log and 'Not a directory' in log
+    assert 'Traceback' not in log
