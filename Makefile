@@ -9,7 +9,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 PIP := $(BIN)/python -m pip --disable-pip-version-check --no-input
-DEMO_ARGS ?= --duration 20 --record out/demo_bag
+DEMO_ARGS ?= --duration 20 --record out/demo_bag --plot out/demo.png
 
 .PHONY: setup demo test bench clean
 

@@ -93,7 +93,8 @@ def cmd_run(args) -> int:
 
     def make_nodes():
         nodes = [BearingSimNode(parameter_overrides=overrides), EnvelopeAnalyzer(),
-                 AlarmMonitor(print_fn=lambda line: print(line, flush=True))]
+                 AlarmMonitor(print_fn=lambda line: print(line, flush=True),
+                              keep_signal=bool(args.plot))]
         if args.record:
             from bearing_sim_ros.nodes.recorder import Recorder
             nodes.append(Recorder(parameter_overrides=[Parameter('output', value=args.record)]))
@@ -106,11 +107,38 @@ def cmd_run(args) -> int:
             if hasattr(node, 'drain'):
                 node.drain(executor)
                 node.close()
-        print(nodes[2].summary(), flush=True)
+        monitor = nodes[2]
+        print(monitor.summary(), flush=True)
+        if args.plot:
+            print(f'plot: {_demo_plot(args.plot, nodes[0], monitor)}', flush=True)
+        if args.record:
+            print(f'bag: {args.record}', flush=True)
 
     # The monitor prints transitions; keep the analyzer's own log for warnings.
     ros_args = ['--ros-args', '--log-level', 'envelope_analyzer:=warn']
     return spin_nodes(make_nodes, args=ros_args, on_stop=finish, duration=args.duration)
+
+
+def _demo_plot(path: str, sim_node, monitor) -> str:
+    """Figure of the end of a run: waveform, latest envelope spectrum, alarm timeline."""
+    import math
+    import os
+
+    import numpy as np
+
+    from bearing_sim_ros.plots import demo_figure
+
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    spectrum = monitor.latest_spectrum
+    freqs, amp = (spectrum[:, 0], spectrum[:, 1]) if spectrum is not None else (np.zeros(0),) * 2
+    shaft_hz = monitor.shaft_rad_s / (2 * math.pi) if monitor.shaft_rad_s else None
+    timeline = [(t, name.rsplit(': ', 1)[-1], new) for t, name, _old, new in monitor.transitions]
+    p = sim_node.sim.params
+    title = (f'{p["defect.location"]} defect, {p["shaft_speed_rpm"]:g} rpm, '
+             f'{p["radial_load"]:g} N')
+    samples = monitor.latest_samples[-3000:, 1]
+    return demo_figure(path, samples, sim_node.sample_rate, freqs, amp, shaft_hz,
+                       sim_node.sim.geometry, timeline, title, end_s=monitor.elapsed())
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -127,6 +155,8 @@ def build_parser() -> argparse.ArgumentParser:
                      help='stop after this many seconds (default: until Ctrl-C)')
     run.add_argument('--record', metavar='BAG', help='also record all topics into this bag '
                      'directory (rosbag2, MCAP)')
+    run.add_argument('--plot', metavar='PNG', help='write a figure at the end: waveform, '
+                     'envelope spectrum with fault lines, alarm levels over time')
     run.set_defaults(func=cmd_run)
     return parser
 

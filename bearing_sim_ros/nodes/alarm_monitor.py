@@ -13,13 +13,18 @@ import sys
 import time
 
 from diagnostic_msgs.msg import DiagnosticStatus
+import numpy as np
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import PointCloud2
+from std_msgs.msg import Float64
 
+from bearing_sim_ros.bag.layout import ACCEL_FIELDS, SPECTRUM_FIELDS, LayoutError, decode_points
 from bearing_sim_ros.nodes.runtime import spin_nodes
 
 LEVELS = {DiagnosticStatus.OK: 'OK', DiagnosticStatus.WARN: 'WARN',
           DiagnosticStatus.ERROR: 'ERROR', DiagnosticStatus.STALE: 'STALE'}
+KEEP_SAMPLES = 12000
 ALARM_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
                        durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
@@ -27,13 +32,39 @@ ALARM_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
 class AlarmMonitor(Node):
     """Subscribe to ``vibration/alarms`` and report each level change."""
 
-    def __init__(self, print_fn: Callable[[str], None] | None = None, **kwargs):
+    def __init__(self, print_fn: Callable[[str], None] | None = None, keep_signal: bool = False,
+                 **kwargs):
         super().__init__('alarm_monitor', **kwargs)
         self._print = print_fn or (lambda line: print(line, flush=True))
         self._levels: dict[str, bytes] = {}
         self.transitions: list[tuple[float, str, str, str]] = []
         self._t0 = time.monotonic()
         self.create_subscription(DiagnosticStatus, 'vibration/alarms', self._on_alarm, ALARM_QOS)
+        # For a figure at the end: the latest samples, spectrum and shaft speed.
+        self.latest_samples = np.zeros((0, 2), np.float32)
+        self.latest_spectrum: np.ndarray | None = None
+        self.shaft_rad_s: float | None = None
+        if keep_signal:
+            self.create_subscription(PointCloud2, 'vibration/accel', self._on_accel, 50)
+            self.create_subscription(PointCloud2, 'vibration/envelope_spectrum',
+                                     self._on_spectrum, 10)
+            self.create_subscription(Float64, 'vibration/shaft_speed', self._on_speed, 10)
+
+    def _on_accel(self, msg: PointCloud2) -> None:
+        try:
+            batch = decode_points(msg, ACCEL_FIELDS)
+        except LayoutError:
+            return
+        self.latest_samples = np.concatenate([self.latest_samples, batch])[-KEEP_SAMPLES:]
+
+    def _on_spectrum(self, msg: PointCloud2) -> None:
+        try:
+            self.latest_spectrum = decode_points(msg, SPECTRUM_FIELDS)
+        except LayoutError:
+            pass
+
+    def _on_speed(self, msg: Float64) -> None:
+        self.shaft_rad_s = float(msg.data)
 
     def _on_alarm(self, msg: DiagnosticStatus) -> None:
         before = self._levels.get(msg.name)
@@ -42,7 +73,7 @@ class AlarmMonitor(Node):
         self._levels[msg.name] = msg.level
         if before is None and msg.level == DiagnosticStatus.STALE:
             return          # the analyzer's start-up state is not news
-        elapsed = time.monotonic() - self._t0
+        elapsed = self.elapsed()
         values = {kv.key: kv.value for kv in msg.values}
         detail = ', '.join(f'{k} {values[k]}' for k in ('expected_hz', 'peak_hz', 'snr_db')
                            if k in values)
@@ -51,6 +82,10 @@ class AlarmMonitor(Node):
         self.transitions.append((elapsed, msg.name, old, new))
         self._print(f'[{elapsed:7.1f} s] {msg.name}: {old} -> {new}  {msg.message}'
                     + (f' ({detail})' if detail else ''))
+
+    def elapsed(self) -> float:
+        """Seconds since the monitor started."""
+        return time.monotonic() - self._t0
 
     def summary(self) -> str:
         """One line with the final level of every mode seen."""

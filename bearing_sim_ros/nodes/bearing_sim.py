@@ -167,19 +167,18 @@ class BearingSimNode(Node):
             next_end = self.sim.samples_produced + self.batch_size
             deadline = self._wall_origin + next_end / (self.sample_rate * self.time_scale)
             delay = deadline - time.monotonic()
-            if delay > 0:
-                if self._stop.wait(delay):
-                    break
-            else:
-                lag = -delay
-                self.max_lag = max(self.max_lag, lag)
-                if lag > self.batch_size / (self.sample_rate * self.time_scale):
-                    # More than a batch behind: catch up by publishing without waiting.
-                    self.overruns += 1
-                    if self.overruns == 1 or self.overruns % 100 == 0:
-                        self.get_logger().warning(
-                            f'model behind real time by {lag * 1e3:.1f} ms '
-                            f'({self.overruns} overruns); catching up, no sample is dropped')
+            if delay > 0 and self._stop.wait(delay):
+                break
+            # Lateness includes oversleeping (a descheduled process), not only slow steps.
+            lag = time.monotonic() - deadline
+            self.max_lag = max(self.max_lag, lag)
+            if lag > self.batch_size / (self.sample_rate * self.time_scale):
+                # More than a batch behind: catch up by publishing without waiting.
+                self.overruns += 1
+                if self.overruns == 1 or self.overruns % 100 == 0:
+                    self.get_logger().warning(
+                        f'behind real time by {lag * 1e3:.1f} ms ({self.overruns} overruns); '
+                        'catching up, no sample is dropped')
             try:
                 self._publish_batch()
             except Exception as err:  # noqa: BLE001 - a publish after shutdown ends the loop
