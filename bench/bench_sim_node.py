@@ -113,8 +113,9 @@ def fleet(node, executor, seconds: float, max_n: int) -> None:
             stop(p)
         node.destroy_subscription(sub)
         ok = overruns == 0 and len(stats) == n
+        verdict = 'real time' if ok else 'NOT real time'
         print(f'{n} instance(s): {overruns} overruns in {seconds:.0f} s, max lag {lag:.1f} ms, '
-              f'total CPU {cpu * 100:.0f} % of one core -> {"real time" if ok else "NOT real time"}')
+              f'total CPU {cpu * 100:.0f} % of one core -> {verdict}')
         if not ok:
             break
         best = n
