@@ -1,0 +1,50 @@
+#!/usr/bin/env bash
+# Copyright 2026 The bearing_sim_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+#
+# Read our bags with Foxglove's own MCAP reader and ROS 2 CDR decoder (shared/tools/
+# foxglove_read.mjs: @mcap/core indexed reader + @foxglove/rosmsg2-serialization).
+# Not part of the test command: it needs node/npm and the npm registry.
+#
+#   bench/check_foxglove.sh                 # records a sample bag, one recovered after SIGKILL,
+#                                           # imports CWRU 105, reads all three
+#   bench/check_foxglove.sh BAG_OR_MCAP...  # reads the given bags / .mcap files
+#
+# The npm packages are installed once into $FOXGLOVE_TOOLS (default: a directory in /tmp).
+set -euo pipefail
+repo="$(cd "$(dirname "$0")/.." && pwd)"
+py="$repo/.venv/bin/python"
+tools="${FOXGLOVE_TOOLS:-/tmp/bearing_sim_ros_foxglove_tools}"
+reader="${FOXGLOVE_READER:-$repo/../shared/tools/foxglove_read.mjs}"
+
+if [ ! -d "$tools/node_modules/@mcap/core" ]; then
+  mkdir -p "$tools"
+  (cd "$tools" && npm init -y >/dev/null &&
+     npm install --silent @mcap/core @foxglove/rosmsg @foxglove/rosmsg2-serialization \
+       fzstd lz4js >/dev/null)
+fi
+cp "$reader" "$tools/foxglove_read.mjs"
+
+targets=("$@")
+if [ ${#targets[@]} -eq 0 ]; then
+  work="$(mktemp -d)"
+  trap 'rm -rf "$work"' EXIT
+  (cd "$repo/bench" && "$py" make_sample_bag.py "$work/recorded" >/dev/null &&
+     "$py" make_sample_bag.py "$work/killed_recovered" --kill >/dev/null)
+  "$py" -m bearing_sim_ros.bag import-cwru "$repo/test/data/IR007_0_excerpt.mat" \
+    "$work/cwru105" --namespace /line3/pump7 >/dev/null
+  targets=("$work/recorded" "$work/killed_recovered" "$work/cwru105")
+fi
+
+status=0
+for target in "${targets[@]}"; do
+  files=("$target")
+  [ -d "$target" ] && files=("$target"/*.mcap)
+  for f in "${files[@]}"; do
+    echo "== $(basename "$(dirname "$f")")/$(basename "$f")"
+    out="$(cd "$tools" && node foxglove_read.mjs "$f")"
+    echo "$out"
+    case "$out" in *'"errors":[]'*) ;; *) status=1 ;; esac
+  done
+done
+exit $status
