@@ -57,10 +57,16 @@ ANALYZER_SPECS: tuple[ParamSpec, ...] = (
        'error)', '', 0.0, 0.1),
     _p('detect.warn_db', 12.0, 'SNR of a fault line over the local floor for WARN', 'dB',
        0.0, 60.0),
-    _p('detect.error_db', 20.0, 'SNR of the fundamental for ERROR (>= detect.warn_db)', 'dB',
-       0.0, 80.0),
+    _p('detect.error_db', 20.0, 'Harmonic-sum SNR (10 log10 of the summed power ratios of '
+       'the examined harmonics) for ERROR, on top of the WARN conditions (>= detect.warn_db)',
+       'dB', 0.0, 80.0),
     _p('detect.floor_halfwidth_hz', 15.0, 'Half width of the neighbourhood whose median is '
        'the noise floor', 'Hz', 1.0, 1000.0),
+    _p('detect.inner_sidebands', 1, 'Inner race: how many of the two shaft-rate sidebands '
+       'BPFI +- f_s must exceed detect.sideband_db for a detection (0 = not required)', '',
+       0, 2),
+    _p('detect.sideband_db', 6.0, 'SNR of a shaft-rate sideband for it to count as inner-race '
+       'evidence', 'dB', 0.0, 60.0),
     _p('alarm.raise_after', 3, 'K: consecutive windows above the alarm level to raise it', '',
        1, 100),
     _p('alarm.clear_after', 5, 'M: consecutive windows below the alarm level to lower it', '',
@@ -190,7 +196,9 @@ class AnalyzerConfig:
                 harmonics=p['detect.harmonics'], min_harmonics=p['detect.min_harmonics'],
                 tolerance=p['detect.tolerance'], warn_db=p['detect.warn_db'],
                 error_db=p['detect.error_db'],
-                floor_halfwidth_hz=p['detect.floor_halfwidth_hz']),
+                floor_halfwidth_hz=p['detect.floor_halfwidth_hz'],
+                inner_sidebands=p['detect.inner_sidebands'],
+                sideband_db=p['detect.sideband_db']),
             raise_after=p['alarm.raise_after'], clear_after=p['alarm.clear_after'],
             spectrum_max_hz=p['spectrum.max_hz'], geometry=geometry_from_params(p))
 

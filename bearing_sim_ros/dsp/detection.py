@@ -58,10 +58,19 @@ class DetectorConfig:
         Lines above ``warn_db`` needed for a detection (fundamental included).
     tolerance : float
         Relative search interval of the fundamental (slip, speed error), e.g. 0.02 = +-2 %.
-    warn_db, error_db : float
-        SNR thresholds, dB (amplitude ratio to the local floor).
+    warn_db : float
+        SNR threshold of a line, dB (amplitude ratio to the local floor).
+    error_db : float
+        Harmonic-sum SNR threshold for ERROR, dB (``10 log10 sum (A / floor)^2`` over the
+        examined harmonics and their main-modulation sidebands not explained by another mode).
     floor_halfwidth_hz : float
         Half width of the neighbourhood whose median is the noise floor, Hz.
+    inner_sidebands : int
+        Inner race only: how many of the two shaft-rate sidebands ``BPFI +- f_s`` of the
+        fundamental must exceed ``sideband_db`` for a detection (0, 1 or 2; the defect turns
+        through the load zone once per revolution, the textbook inner-race signature).
+    sideband_db : float
+        SNR a sideband needs to count, dB.
     """
 
     harmonics: int = 3
@@ -70,6 +79,8 @@ class DetectorConfig:
     warn_db: float = 12.0
     error_db: float = 20.0
     floor_halfwidth_hz: float = 15.0
+    inner_sidebands: int = 1
+    sideband_db: float = 6.0
 
 
 @dataclass(frozen=True)
@@ -117,6 +128,14 @@ class ModeDetection:
         none): reported as supporting evidence, not used in the decision.
     level : int
         Candidate level of this window (OK, WARN or ERROR).
+    sum_snr_db : float
+        Harmonic-sum SNR, dB: ``10 log10 sum (A / floor)^2`` over the examined harmonics and
+        their main-modulation sidebands not explained by another mode (NaN if none).
+    sidebands : tuple of HarmonicPeak
+        Main-modulation sidebands ``k f -+ spacing`` of every examined harmonic (``order`` is
+        the harmonic; empty for modes without modulation).
+    detected_sidebands : int
+        Sidebands above ``sideband_db`` and not explained by another mode.
     """
 
     mode: str
@@ -127,6 +146,9 @@ class ModeDetection:
     detected_harmonics: int
     sideband_snr_db: float
     level: int
+    sum_snr_db: float = float('nan')
+    sidebands: tuple[HarmonicPeak, ...] = ()
+    detected_sidebands: int = 0
 
 
 def _floor(freqs: np.ndarray, amp: np.ndarray, centre: float, exclude: float,
@@ -216,32 +238,56 @@ def detect_mode(freqs: np.ndarray, amp: np.ndarray, line: FaultLine,
             continue
         fp, a = _peak_near(freqs, amp, k * f1, df)
         peaks.append(HarmonicPeak(k, k * f0, fp, a, floors[k], _snr_db(a, floors[k])))
-    sb = float('nan')
-    if line.sideband_hz > 0 and peaks and math.isfinite(peaks[0].floor):
-        vals = []
-        for fs_ in (f1 - line.sideband_hz, f1 + line.sideband_hz):
-            if 0 < fs_ <= fmax:
-                _, a = _peak_near(freqs, amp, fs_, 1.5 * df)
-                vals.append(_snr_db(a, peaks[0].floor))
-        if vals:
-            sb = float(np.mean(vals))
+    sidebands = []
+    if line.sideband_hz > 0:
+        for k in orders:
+            if k not in floors:
+                continue
+            for sign in (-1, 1):
+                fe = k * f1 + sign * line.sideband_hz
+                if 0 < fe <= fmax:
+                    fp, a = _peak_near(freqs, amp, fe, df)
+                    sidebands.append(HarmonicPeak(k, k * f0 + sign * line.sideband_hz, fp, a,
+                                                  floors[k], _snr_db(a, floors[k])))
+    first = [p.snr_db for p in sidebands if p.order == 1]
+    sb = float(np.mean(first)) if first else float('nan')
     snr1 = peaks[0].snr_db if peaks else float('nan')
     fpk = peaks[0].peak_hz if peaks else float('nan')
-    n_det, level = _decide(peaks, cfg)
-    return ModeDetection(line.mode, f0, fpk, snr1, tuple(peaks), n_det, sb, level)
+    det = ModeDetection(line.mode, f0, fpk, snr1, tuple(peaks), 0, sb, OK,
+                        sidebands=tuple(sidebands))
+    return _decided(det, cfg)
 
 
-def _decide(peaks, cfg: DetectorConfig) -> tuple[int, int]:
-    """Count the lines that are evidence and derive the window's candidate level."""
+def harmonic_sum_db(peaks) -> float:
+    """``10 log10 sum (A_k / floor_k)^2`` over the lines not explained away (NaN if none)."""
+    r2 = [10.0 ** (p.snr_db / 10.0) for p in peaks
+          if not p.explained_by and math.isfinite(p.snr_db)]
+    return 10.0 * math.log10(sum(r2)) if r2 else float('nan')
+
+
+def _decided(det: ModeDetection, cfg: DetectorConfig) -> ModeDetection:
+    """Count the lines that are evidence and derive the window's candidate level.
+
+    WARN: the fundamental and at least ``min_harmonics`` lines above ``warn_db`` (and, for the
+    inner race, ``inner_sidebands`` of the two shaft-rate sidebands of the fundamental above
+    ``sideband_db``). ERROR: WARN and a harmonic-sum SNR (harmonics and their main sidebands)
+    of at least ``error_db``.
+    """
+    peaks = det.peaks
     n_det = sum(1 for p in peaks if p.counts(cfg.warn_db))
+    n_sb = sum(1 for p in det.sidebands if p.order == 1 and p.counts(cfg.sideband_db))
+    hs = harmonic_sum_db(peaks + det.sidebands)
     level = OK
-    if peaks and peaks[0].counts(cfg.warn_db) and n_det >= cfg.min_harmonics:
-        level = ERROR if peaks[0].snr_db >= cfg.error_db else WARN
-    return n_det, level
+    need_sb = cfg.inner_sidebands if det.mode == 'inner' else 0
+    if (peaks and peaks[0].counts(cfg.warn_db) and n_det >= cfg.min_harmonics
+            and n_sb >= need_sb):
+        level = ERROR if hs >= cfg.error_db else WARN
+    return replace(det, detected_harmonics=n_det, detected_sidebands=n_sb, sum_snr_db=hs,
+                   level=level)
 
 
 def family_lines(line: FaultLine, fundamental_hz: float, fmax_hz: float,
-                 sideband_orders: int = 2) -> np.ndarray:
+                 sideband_orders: int = 2, cage_orders: int = 3) -> np.ndarray:
     """Lines of a mode below ``fmax_hz``: harmonics, their sidebands, and the modulation lines.
 
     Parameters
@@ -252,17 +298,32 @@ def family_lines(line: FaultLine, fundamental_hz: float, fmax_hz: float,
         Fundamental actually found (slip included), Hz.
     fmax_hz : float
         Highest frequency of interest, Hz.
+    sideband_orders : int
+        Sidebands of the mode's own modulations examined on each side.
+    cage_orders : int
+        Cage-rate (``line.cage_hz``) sidebands on each side. Three, because 2 x BSF lies
+        within 2 % of BPFO + 3 FTF for a deep-groove bearing (6205: 4.7135 vs 4.7796 x f_s).
     """
     if not (math.isfinite(fundamental_hz) and fundamental_hz > 0):
         return np.zeros(0)
-    # The modulation itself shows at baseband (k x shaft for an inner race, k x FTF for a ball).
-    out = [k * s for s in line.modulations_hz for k in range(1, sideband_orders + 1)]
+    # The mode's own modulations up to sideband_orders, and cage-rate sidebands up to
+    # cage_orders (non-uniform ball loading or spacing turns with the cage). Every modulation
+    # also shows at baseband (k x shaft for an inner race, k x FTF for a ball).
+    spacings = [(s, sideband_orders) for s in line.modulations_hz]
+    if line.cage_hz > 0 and all(abs(s - line.cage_hz) > 1e-9 for s in line.modulations_hz):
+        spacings.append((line.cage_hz, cage_orders))
+    elif line.cage_hz > 0:
+        spacings = [(s, cage_orders if abs(s - line.cage_hz) <= 1e-9 else o)
+                    for s, o in spacings]
+    if line.mode == 'cage':
+        spacings = []
+    out = [k * s for s, o in spacings for k in range(1, o + 1)]
     h = 1
     while h * fundamental_hz <= fmax_hz + fundamental_hz:
         c = h * fundamental_hz
         out.append(c)
-        for s in line.modulations_hz:
-            for k in range(1, sideband_orders + 1):
+        for s, o in spacings:
+            for k in range(1, o + 1):
                 out.extend((c - k * s, c + k * s))
         h += 1
     arr = np.asarray(out)
@@ -288,12 +349,15 @@ def detect_all(freqs: np.ndarray, amp: np.ndarray, lines: dict[str, FaultLine],
         for b, det in dets.items():
             if b == a or not det.snr_db < dets[a].snr_db or fam.size == 0:
                 continue
-            peaks = tuple(
-                replace(p, explained_by=a) if (not p.explained_by and math.isfinite(p.peak_hz)
-                                               and np.min(np.abs(fam - p.peak_hz)) <= 1.5 * df)
-                else p for p in det.peaks)
-            n_det, level = _decide(peaks, cfg)
-            dets[b] = replace(det, peaks=peaks, detected_harmonics=n_det, level=level)
+            def explain(ps, a=a, fam=fam):
+                return tuple(
+                    replace(p, explained_by=a) if (not p.explained_by
+                                                   and math.isfinite(p.peak_hz)
+                                                   and np.min(np.abs(fam - p.peak_hz))
+                                                   <= 1.5 * df)
+                    else p for p in ps)
+            dets[b] = _decided(replace(det, peaks=explain(det.peaks),
+                                       sidebands=explain(det.sidebands)), cfg)
     return dets
 
 

@@ -48,12 +48,17 @@ class FaultLine:
         the cage frequency; none for the outer race and the cage.
     shaft_hz : float
         Shaft frequency the lines were computed for, Hz.
+    cage_hz : float
+        Cage frequency (FTF), Hz, 0 if unknown. Besides the mode's own modulations, any
+        race signature can carry cage-rate sidebands (non-uniform ball loading or spacing moves
+        with the cage); they are used to explain lines away between modes, never as evidence.
     """
 
     mode: str
     fundamental_hz: float
     modulations_hz: tuple[float, ...]
     shaft_hz: float
+    cage_hz: float = 0.0
 
     @property
     def sideband_hz(self) -> float:
@@ -104,10 +109,10 @@ def fault_lines(geometry: BearingGeometry, shaft_hz: float) -> dict[str, FaultLi
         raise ValueError(f'shaft_hz: must be a finite number > 0 Hz, got {shaft_hz!r}')
     f = geometry.frequencies(float(shaft_hz))
     return {
-        'outer': FaultLine('outer', f.bpfo, (), f.shaft),
-        'inner': FaultLine('inner', f.bpfi, (f.shaft, f.shaft - f.ftf), f.shaft),
-        'ball': FaultLine('ball', f.ball_defect, (f.ftf,), f.shaft),
-        'cage': FaultLine('cage', f.ftf, (), f.shaft),
+        'outer': FaultLine('outer', f.bpfo, (), f.shaft, f.ftf),
+        'inner': FaultLine('inner', f.bpfi, (f.shaft, f.shaft - f.ftf), f.shaft, f.ftf),
+        'ball': FaultLine('ball', f.ball_defect, (f.ftf,), f.shaft, f.ftf),
+        'cage': FaultLine('cage', f.ftf, (), f.shaft, f.ftf),
     }
 
 

@@ -54,14 +54,77 @@ class BlockAnalysis:
     detections: dict[str, ModeDetection]
 
 
+ENVELOPE_BANDWIDTH_FACTOR = 4.0
+"""Automatic narrowest demodulation band, in units of the highest examined envelope line.
+
+The squared envelope of a band of width B carries a modulation at frequency f only through
+pairs of spectral components f apart inside the band, so a flat band passes it with a weight
+(B - f) / B. B >= 4 f keeps the highest examined line (last harmonic plus its sideband) at >=
+75 % of its full-band strength. It also keeps the kurtogram from its known preference for
+narrow bands holding a few large impulses, whose envelope spectrum has few degrees of freedom
+(Smith & Randall 2015 found the full band after pre-whitening the most reliable choice on the
+CWRU data)."""
+
+
 def auto_min_bandwidth(config: AnalyzerConfig, lines: dict[str, FaultLine]) -> float:
-    """Narrowest kurtogram band that still holds the examined harmonics and sidebands, Hz."""
+    """Narrowest *wide* band candidate: ``ENVELOPE_BANDWIDTH_FACTOR`` x the top line, Hz.
+
+    The highest examined line is ``harmonics x fundamental + main sideband`` over the modes.
+    """
+    if config.kurtogram_min_bandwidth_hz > 0:
+        return config.kurtogram_min_bandwidth_hz
+    if not lines:
+        return 0.0
+    top = max(config.detector.harmonics * ln.fundamental_hz + ln.sideband_hz
+              for ln in lines.values())
+    return ENVELOPE_BANDWIDTH_FACTOR * top
+
+
+def narrow_min_bandwidth(config: AnalyzerConfig, lines: dict[str, FaultLine]) -> float:
+    """Narrowest band the kurtogram may pick at all: ``(harmonics + 0.5) x`` the top line, Hz."""
     if config.kurtogram_min_bandwidth_hz > 0:
         return config.kurtogram_min_bandwidth_hz
     if not lines:
         return 0.0
     top = max(ln.fundamental_hz + ln.sideband_hz for ln in lines.values())
     return (config.detector.harmonics + 0.5) * top
+
+
+def _roi_hz(config: AnalyzerConfig, lines: dict[str, FaultLine]) -> float:
+    """Upper end of the envelope-spectrum range the detector examines, Hz."""
+    return max((config.detector.harmonics + 0.5) * ln.fundamental_hz + 2 * ln.sideband_hz
+               for ln in lines.values())
+
+
+def _best_wide_band(table, min_bw: float) -> BandChoice | None:
+    best = None
+    for level, lo, hi, k in table:
+        if hi - lo + 1e-9 >= min_bw and math.isfinite(k) and (best is None or k > best.kurtosis):
+            best = BandChoice(lo, hi, k, level)
+    return best
+
+
+def _ses(spectrum: np.ndarray, n: int, fs: float, band: BandChoice
+         ) -> tuple[np.ndarray, np.ndarray]:
+    z = band_analytic_signal(spectrum, n, fs, (band.low_hz, band.high_hz))
+    return ses_of_squared_envelope(np.abs(z) ** 2, fs)
+
+
+def ses_kurtosis(freqs: np.ndarray, amp: np.ndarray, fmax_hz: float) -> float:
+    """Kurtosis of the envelope-spectrum amplitudes over ``(2 bins, fmax_hz]``.
+
+    A blind measure of how line-like an envelope spectrum is (large when a few discrete lines
+    stand over a flat floor), as in the protrugram (Barszcz & Jablonski 2011). It does not
+    look at any particular fault frequency, so choosing a band with it does not bias the
+    detector towards one mode.
+    """
+    df = freqs[1] - freqs[0]
+    a = amp[(freqs > 2 * df) & (freqs <= fmax_hz)]
+    if a.size < 8:
+        return float('nan')
+    a = a - a.mean()
+    m2 = float(np.mean(a * a))
+    return float(np.mean(a ** 4) / (m2 * m2)) if m2 > 0 else float('nan')
 
 
 def analyse_block(x: np.ndarray, fs: float, config: AnalyzerConfig,
@@ -106,12 +169,21 @@ def analyse_block(x: np.ndarray, fs: float, config: AnalyzerConfig,
         i0, i1 = band_bins(n, fs, 0.0, nyq)
         band = BandChoice(0.0, nyq, spectral_kurtosis_of_band(spectrum, i0, i1), 0.0)
     else:
-        min_bw = min(auto_min_bandwidth(config, lines), nyq)
         # The kurtogram works on the (possibly pre-whitened) block itself.
         xk = sfft.irfft(spectrum, n=n) if config.prewhiten else x
-        _, band = kurtogram(xk, fs, config.kurtogram_max_level, min_bw)
-    z = band_analytic_signal(spectrum, n, fs, (band.low_hz, band.high_hz))
-    freqs, amp = ses_of_squared_envelope(np.abs(z) ** 2, fs)
+        table, band = kurtogram(xk, fs, config.kurtogram_max_level,
+                                min(narrow_min_bandwidth(config, lines), nyq))
+        if config.kurtogram_min_bandwidth_hz <= 0 and lines:
+            # Two candidates: the most impulsive band of any admissible width, and the most
+            # impulsive wide band; keep the one whose envelope spectrum is more line-like.
+            wide = _best_wide_band(table, min(auto_min_bandwidth(config, lines), nyq))
+            if wide is not None and wide != band:
+                fmax = _roi_hz(config, lines)
+                cands = [(b, *_ses(spectrum, n, fs, b)) for b in (band, wide)]
+                band, freqs, amp = max(cands, key=lambda c: ses_kurtosis(c[1], c[2], fmax))
+                detections = detect_all(freqs, amp, lines, config.detector)
+                return BlockAnalysis(freqs, amp, band, lines, detections)
+    freqs, amp = _ses(spectrum, n, fs, band)
     detections = detect_all(freqs, amp, lines, config.detector) if lines else {}
     return BlockAnalysis(freqs, amp, band, lines, detections)
 
