@@ -9,7 +9,7 @@ import pytest
 import scipy.io
 
 from bearing_sim_ros.dsp.config import AnalyzerConfig
-from bearing_sim_ros.dsp.detection import OK
+from bearing_sim_ros.dsp.detection import ERROR, OK
 from bearing_sim_ros.dsp.streaming import analyse_record
 
 DATA = Path(__file__).resolve().parent / 'data'
@@ -28,17 +28,31 @@ def load(name, record):
     ('IR007_0_excerpt.mat', '105', 'inner'),
     ('OR007at6_0_excerpt.mat', '130', 'outer'),
 ])
-def test_faulty_record_raises_its_mode_only(name, record, mode, prewhiten):
+def test_faulty_record_raises_error_on_its_mode_only(name, record, mode, prewhiten):
     x, rpm = load(name, record)
     cfg = AnalyzerConfig.from_params({'prewhiten': prewhiten})
     windows, analyzer = analyse_record(x, 12000, rpm / 60, config=cfg)
     assert len(windows) == 11
-    raised = {m for m, lv in analyzer.levels.items() if lv > OK}
-    assert raised == {mode}
+    assert analyzer.levels[mode] == ERROR
+    assert windows[2].levels[mode] == ERROR  # as early as K = 3 allows
+    assert all(w.levels[m] == OK for w in windows for m in w.levels if m != mode)
     snr = np.median([w.detections[mode].snr_db for w in windows])
     assert snr > cfg.detector.warn_db
+    hs = np.median([w.detections[mode].sum_snr_db for w in windows])
+    assert hs > cfg.detector.error_db
     peak = np.median([w.detections[mode].peak_hz for w in windows])
     assert peak == pytest.approx(windows[0].detections[mode].expected_hz, rel=0.01)
+
+
+def test_ball_record_raises_no_race_alarm():
+    """Record 118: no alarm at all, in particular no race alarm.
+
+    Its ball fault is not seen by envelope analysis (as in Smith & Randall 2015).
+    """
+    x, rpm = load('B007_0_excerpt.mat', '118')
+    windows, analyzer = analyse_record(x, 12000, rpm / 60)
+    assert analyzer.levels == {'outer': OK, 'inner': OK, 'ball': OK, 'cage': OK}
+    assert not any(w.changed for w in windows)
 
 
 def test_normal_record_at_48khz_raises_nothing():
@@ -49,3 +63,4 @@ def test_normal_record_at_48khz_raises_nothing():
     assert all(w.sample_rate == 48000 for w in windows)
     assert analyzer.levels == {'outer': OK, 'inner': OK, 'ball': OK, 'cage': OK}
     assert not any(w.changed for w in windows)
+    assert all(d.level == OK for w in windows for d in w.detections.values())

@@ -54,9 +54,19 @@ def test_warn_between_thresholds_and_ok_without_fundamental():
     assert d.level == OK and d.detected_harmonics == 2
 
 
+def inner_lines(line, db, orders=(1,), sideband_db=14.0):
+    """Inner-race lines: harmonics at ``db`` with their shaft-rate sidebands."""
+    out = {}
+    for k in orders:
+        out[k * line.fundamental_hz] = db
+        out[k * line.fundamental_hz - line.sideband_hz] = sideband_db
+        out[k * line.fundamental_hz + line.sideband_hz] = sideband_db
+    return out
+
+
 def test_single_line_is_not_enough_with_min_harmonics_2():
     line = fault_lines(SKF_6205, SHAFT)['inner']
-    freqs, amp = spectrum_with_lines({line.fundamental_hz: 30.0})
+    freqs, amp = spectrum_with_lines(inner_lines(line, 30.0))
     assert detect_mode(freqs, amp, line, DetectorConfig(min_harmonics=2)).level == OK
     assert detect_mode(freqs, amp, line, DetectorConfig(min_harmonics=1)).level == ERROR
 
@@ -103,10 +113,8 @@ def test_inner_race_comb_does_not_raise_ball_or_outer():
 
 def test_two_unrelated_faults_are_both_reported():
     lines = fault_lines(SKF_6205, SHAFT)
-    spec = {}
-    for m in ('outer', 'inner'):
-        for k in (1, 2, 3):
-            spec[k * lines[m].fundamental_hz] = 25.0
+    spec = {k * lines['outer'].fundamental_hz: 25.0 for k in (1, 2, 3)}
+    spec.update(inner_lines(lines['inner'], 25.0, orders=(1, 2, 3)))
     freqs, amp = spectrum_with_lines(spec)
     dets = detect_all(freqs, amp, lines)
     assert dets['outer'].level == ERROR and dets['inner'].level == ERROR
@@ -123,7 +131,7 @@ def test_noise_only_spectrum_raises_nothing():
 
 def test_harmonics_above_the_spectrum_are_not_examined():
     line = fault_lines(SKF_6205, SHAFT)['inner']
-    freqs, amp = spectrum_with_lines({line.fundamental_hz: 25.0}, n=200)
+    freqs, amp = spectrum_with_lines(inner_lines(line, 25.0), n=200)
     d = detect_mode(freqs, amp, line, DetectorConfig(harmonics=3, min_harmonics=1))
     assert np.isnan(d.peaks[1].snr_db) and np.isnan(d.peaks[2].snr_db)
     assert d.level == ERROR
@@ -154,3 +162,56 @@ def test_state_machine_raises_to_the_sustained_level():
 def test_state_machine_refuses_zero_counts():
     with pytest.raises(ValueError, match='raise_after'):
         AlarmStateMachine(0, 3)
+
+
+def test_inner_race_needs_its_shaft_sidebands():
+    """BPFI harmonics without any +-f_s sideband are not an inner-race signature."""
+    line = fault_lines(SKF_6205, SHAFT)['inner']
+    bare = {k * line.fundamental_hz: 25.0 for k in (1, 2, 3)}
+    levels = []
+    for seed in range(20):
+        freqs, amp = spectrum_with_lines(bare, seed=seed)
+        levels.append(detect_mode(freqs, amp, line).level)
+        assert detect_mode(freqs, amp, line, DetectorConfig(inner_sidebands=0)).level == ERROR
+    # A noise bin reaches 6 dB within +-1 bin of one of the two sideband positions with
+    # probability ~1/3 (Rayleigh floor): a weak test against noise, a decisive one against a
+    # comb of another mode that has no line at BPFI +- f_s.
+    assert sum(lv > OK for lv in levels) <= 10
+    freqs, amp = spectrum_with_lines(inner_lines(line, 25.0, orders=(1, 2, 3), sideband_db=9.0))
+    d = detect_mode(freqs, amp, line)
+    assert d.level == ERROR and d.detected_sidebands == 2
+
+
+def test_error_from_the_harmonic_sum_when_no_line_reaches_error_db():
+    """Three lines at 16 dB: none reaches 20 dB, their summed power (20.8 dB) does."""
+    line = fault_lines(SKF_6205, SHAFT)['outer']
+    f0 = line.fundamental_hz
+    freqs, amp = spectrum_with_lines({k * f0: 16.0 for k in (1, 2, 3)})
+    d = detect_mode(freqs, amp, line)
+    assert max(p.snr_db for p in d.peaks) < 20.0
+    assert d.sum_snr_db >= 20.0 and d.level == ERROR
+    # Two lines at 13 dB are WARN only (sum 16 dB).
+    freqs, amp = spectrum_with_lines({f0: 13.0, 2 * f0: 13.0})
+    d = detect_mode(freqs, amp, line)
+    assert d.level == WARN and d.sum_snr_db < 20.0
+
+
+def test_cage_rate_sidebands_of_an_outer_race_fault_do_not_raise_ball_or_cage():
+    """BPFO + 3 FTF lies within 2 % of 2 x BSF; cage-rate lines belong to the outer family."""
+    lines = fault_lines(SKF_6205, SHAFT)
+    outer, ftf = lines['outer'], lines['cage'].fundamental_hz
+    comb = {}
+    for k in (1, 2, 3, 4):
+        comb[k * outer.fundamental_hz] = 30.0
+        for j in (1, 2, 3):
+            comb[k * outer.fundamental_hz - j * ftf] = 20.0
+            comb[k * outer.fundamental_hz + j * ftf] = 20.0
+    for j in (1, 2, 3):
+        comb[j * ftf] = 20.0
+    freqs, amp = spectrum_with_lines(comb)
+    alone = {m: detect_mode(freqs, amp, lines[m]).level for m in ('ball', 'cage')}
+    dets = detect_all(freqs, amp, lines)
+    assert dets['outer'].level == ERROR
+    assert {m: d.level for m, d in dets.items() if m != 'outer'} == {
+        'inner': OK, 'ball': OK, 'cage': OK}
+    assert alone['cage'] > OK  # the comb alone does look like a cage fault

@@ -1,14 +1,26 @@
 # Copyright 2026 The bearing_sim_ros Authors
 # SPDX-License-Identifier: Apache-2.0
-"""The analyzer on the physics model: simulated defects raise the right alarm and only it."""
+"""The analyzer on the physics model: each simulated defect raises ERROR on its mode only.
 
+The healthy bearing (with its genuine varying-compliance line at BPFO) never alarms.
+"""
+
+import math
+
+import numpy as np
 import pytest
 
-from bearing_sim_ros.dsp.detection import OK
+from bearing_sim_ros.dsp.detection import ERROR, OK
+from bearing_sim_ros.dsp.frequencies import MODES
 from bearing_sim_ros.dsp.streaming import analyse_record
 from bearing_sim_ros.model import BearingSimulator
 
-OPERATING_POINTS = [(1750.0, 450.0), (900.0, 200.0), (3000.0, 1500.0), (1200.0, 3000.0)]
+OPERATING_POINTS = [(1750.0, 450.0), (1797.0, 800.0), (1200.0, 450.0), (3000.0, 200.0),
+                    (1000.0, 2000.0), (2400.0, 450.0), (900.0, 200.0), (3000.0, 1500.0),
+                    (1200.0, 3000.0)]
+ERROR_WITHIN = 6
+"""Windows (0.5 s hop) by which a simulated 0.1778 mm race defect must have raised ERROR: with
+K = 3 the earliest possible is the third window (2.0 s)."""
 
 
 def run(location, rpm, load, seconds, config=None):
@@ -22,18 +34,31 @@ def run(location, rpm, load, seconds, config=None):
 
 @pytest.mark.parametrize('location', ['outer', 'inner'])
 @pytest.mark.parametrize('rpm, load', OPERATING_POINTS)
-def test_simulated_defect_raises_its_mode_only(location, rpm, load):
+def test_simulated_defect_raises_error_on_its_mode_only(location, rpm, load):
     windows, raised = run(location, rpm, load, 6.0)
     assert raised == {location}
+    first = next(i for i, w in enumerate(windows) if w.levels[location] == ERROR)
+    assert first < ERROR_WITHIN
+    assert all(w.levels[m] == OK for w in windows for m in MODES if m != location)
     det = windows[-1].detections[location]
     assert det.peak_hz == pytest.approx(det.expected_hz, rel=0.02)
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize('rpm, load', OPERATING_POINTS)
-def test_healthy_simulated_bearing_raises_nothing_over_60_s(rpm, load):
+def test_healthy_simulated_bearing_never_alarms_over_60_s(rpm, load):
+    """Stronger than "no alarm": at most one window is even a WARN candidate.
+
+    K = 3 consecutive candidates would be needed to raise; fewer than 2 % of the mode-windows
+    have a fundamental at or above WARN, and their median is more than 3 dB below it.
+    """
     windows, raised = run('none', rpm, load, 60.0)
     assert len(windows) == 119
     assert raised == set()
     assert not any(w.changed for w in windows)
-
+    candidates = sum(d.level > OK for w in windows for d in w.detections.values())
+    assert candidates <= 1  # of 476 mode-windows; K = 3 in a row would be needed
+    snr = np.array([[w.detections[m].snr_db for m in MODES] for w in windows])
+    assert np.median(snr) < 9.0
+    assert np.mean(snr >= 12.0) < 0.02
+    assert all(math.isfinite(v) for v in snr.ravel())
