@@ -4,8 +4,9 @@
 
 Every excerpt (drive-end accelerometer, g -> m/s^2) is streamed through a fresh
 ``StreamingAnalyzer`` with default parameters at the record's own rate and rpm, with and
-without cepstrum pre-whitening. Printed per record: final alarm levels, number of windows
-whose candidate level was WARN/ERROR per mode, and the median / min / max fundamental SNR.
+without cepstrum pre-whitening. Printed per record: final alarm levels and the first window at
+which the fault mode's alarm reached ERROR, then per mode the number of windows whose candidate
+level was WARN/ERROR, the median / min / max fundamental SNR and the median harmonic-sum SNR.
 
     .venv/bin/python bench/cwru_envelope.py
 """
@@ -29,7 +30,7 @@ def main() -> None:
     for prewhiten in (True, False):
         print(f'prewhiten = {prewhiten}')
         print('| record | fault | rate | windows | raised | per mode: windows WARN+ / '
-              'median SNR dB (min..max) |')
+              'median SNR dB (min..max) / median harmonic-sum SNR dB |')
         print('|---|---|---|---|---|---|')
         for rec, name, fault in RECORDS:
             m = scipy.io.loadmat(DATA / name)
@@ -40,12 +41,17 @@ def main() -> None:
             windows, analyzer = analyse_record(x, fs, rpm / 60, config=cfg)
             raised = ', '.join(f'{k} {LEVEL_NAMES[v]}' for k, v in analyzer.levels.items()
                                if v) or 'none'
+            if fault in MODES:
+                first = next((i + 1 for i, w in enumerate(windows) if w.levels[fault] == 2),
+                             None)
+                raised += f' (ERROR at window {first})' if first else ' (never ERROR)'
             cells = []
             for mode in MODES:
                 snr = np.array([w.detections[mode].snr_db for w in windows])
+                hs = np.array([w.detections[mode].sum_snr_db for w in windows])
                 hits = sum(w.detections[mode].level > 0 for w in windows)
                 cells.append(f'{mode} {hits} / {np.median(snr):.1f} ({snr.min():.1f}..'
-                             f'{snr.max():.1f})')
+                             f'{snr.max():.1f}) / sum {np.nanmedian(hs):.1f}')
             print(f'| {rec} | {fault} | {fs} | {len(windows)} | {raised} | '
                   + '; '.join(cells) + ' |')
         print()
