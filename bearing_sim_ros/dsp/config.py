@@ -13,11 +13,10 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-import math
 from typing import Any
 
 from bearing_sim_ros.model.geometry import BearingGeometry
-from bearing_sim_ros.model.params import SPEC_BY_NAME, ParameterError, ParamSpec
+from bearing_sim_ros.model.params import SPEC_BY_NAME, ParameterError, ParamSpec, check_geometry
 
 from .detection import DetectorConfig
 from .frequencies import BEARING_KEYS, geometry_from_params
@@ -142,14 +141,7 @@ def _check_consistency(p: Mapping[str, Any]) -> None:
         raise ParameterError('kurtogram.min_bandwidth_hz',
                              f'{p["kurtogram.min_bandwidth_hz"]:g} Hz exceeds fs/2 = '
                              f'{0.5 * fs:g} Hz (allowed: [0, fs/2] Hz)')
-    d, big_d = p['bearing.ball_diameter'], p['bearing.pitch_diameter']
-    if not d < 0.5 * big_d:
-        raise ParameterError('bearing.ball_diameter',
-                             f'{d:g} m must be below half the pitch diameter ({0.5 * big_d:g} m)')
-    if p['bearing.ball_count'] * d >= math.pi * big_d:
-        raise ParameterError('bearing.ball_count',
-                             f'{p["bearing.ball_count"]} balls of {d:g} m do not fit on a '
-                             f'pitch circle of {big_d:g} m (max {int(math.pi * big_d / d)})')
+    check_geometry(p)
 
 
 @dataclass(frozen=True)

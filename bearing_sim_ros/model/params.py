@@ -220,8 +220,11 @@ def validate(values: Mapping[str, Any], base: Mapping[str, Any] | None = None,
     return merged
 
 
-def _check_consistency(p: Mapping[str, Any]) -> None:
-    """Cross-parameter rules: relations a single range cannot express."""
+def check_geometry(p: Mapping[str, Any]) -> None:
+    """Geometry rules a single range cannot express (balls fit on the pitch circle).
+
+    Shared by the simulator's and the analyzer's schemas (both carry ``bearing.*``).
+    """
     d = p['bearing.ball_diameter']
     big_d = p['bearing.pitch_diameter']
     if not d < 0.5 * big_d:
@@ -231,6 +234,13 @@ def _check_consistency(p: Mapping[str, Any]) -> None:
         raise ParameterError('bearing.ball_count',
                              f'{p["bearing.ball_count"]} balls of {d:g} m do not fit on a '
                              f'pitch circle of {big_d:g} m (max {int(math.pi * big_d / d)})')
+
+
+def _check_consistency(p: Mapping[str, Any]) -> None:
+    """Cross-parameter rules: relations a single range cannot express."""
+    check_geometry(p)
+    d = p['bearing.ball_diameter']
+    big_d = p['bearing.pitch_diameter']
     if p['defect.width'] >= d:
         raise ParameterError('defect.width',
                              f'{p["defect.width"]:g} m is not narrower than the ball '

@@ -21,12 +21,7 @@ import threading
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from rcl_interfaces.msg import (
-    FloatingPointRange,
-    IntegerRange,
-    ParameterDescriptor,
-    SetParametersResult,
-)
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.exceptions import ParameterException
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
@@ -41,32 +36,13 @@ from bearing_sim_ros.bag.layout import (
     split_ns,
 )
 from bearing_sim_ros.model import BearingSimulator, ParameterError
-from bearing_sim_ros.model.params import SPEC_BY_NAME, SPECS, ParamSpec
+from bearing_sim_ros.model.params import SPEC_BY_NAME, SPECS
+from bearing_sim_ros.nodes.descriptors import descriptor
 from bearing_sim_ros.nodes.runtime import spin_nodes
 
 STREAM_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
 """Reliable, keep-last 100 batches (10 s at the default rate): a recorder can fall 10 s behind
 before anything is lost; a best-effort (sensor-data QoS) subscriber still matches."""
-
-# Parameters whose change would break consumers or the meaning of the run: read-only.
-_READ_ONLY_NODE = {'sample_rate', 'batch_size', 'frame_id'}
-
-
-def descriptor(spec: ParamSpec, high_override: float | None = None) -> ParameterDescriptor:
-    """ROS parameter descriptor (description with unit, range, read-only) for a spec."""
-    unit = f' [{spec.unit}]' if spec.unit else ''
-    desc = ParameterDescriptor(name=spec.name, description=spec.description + unit,
-                               additional_constraints=spec.range_text(),
-                               read_only=(not spec.live and spec.name != 'time_scale'))
-    high = spec.high if high_override is None else high_override
-    if spec.kind is float and spec.low is not None and high is not None:
-        desc.floating_point_range = [FloatingPointRange(from_value=float(spec.low),
-                                                        to_value=float(high), step=0.0)]
-    elif spec.kind is int and spec.low is not None and spec.high is not None:
-        desc.integer_range = [IntegerRange(from_value=int(spec.low), to_value=int(spec.high),
-                                           step=0)]
-    return desc
-
 
 class BearingSimNode(Node):
     """Steps :class:`~bearing_sim_ros.model.BearingSimulator` in real time and publishes it."""
@@ -77,9 +53,10 @@ class BearingSimNode(Node):
         # Geometry first: the defect width's range is "narrower than the ball".
         for spec in sorted(SPECS, key=lambda s: s.name != 'bearing.ball_diameter'):
             high = values['bearing.ball_diameter'] if spec.name == 'defect.width' else None
+            read_only = not spec.live and spec.name != 'time_scale'
             try:
                 values[spec.name] = self.declare_parameter(
-                    spec.name, spec.default, descriptor(spec, high)).value
+                    spec.name, spec.default, descriptor(spec, read_only, high)).value
             except ParameterException as err:
                 raise SystemExit(f'bearing_sim: invalid parameter {spec.name}: {err}') from None
         try:

@@ -25,12 +25,7 @@ import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 import numpy as np
-from rcl_interfaces.msg import (
-    FloatingPointRange,
-    IntegerRange,
-    ParameterDescriptor,
-    SetParametersResult,
-)
+from rcl_interfaces.msg import SetParametersResult
 import rclpy
 from rclpy.exceptions import InvalidParameterValueException
 from rclpy.executors import ExternalShutdownException
@@ -44,24 +39,11 @@ from bearing_sim_ros.dsp import config as dsp_config
 from bearing_sim_ros.dsp.frequencies import MODE_LABELS, MODES
 from bearing_sim_ros.dsp.streaming import StreamingAnalyzer, WindowResult
 from bearing_sim_ros.model.params import ParameterError
+from bearing_sim_ros.nodes.descriptors import descriptor
 
 LEVELS = (DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR)
 LEVEL_TEXT = {DiagnosticStatus.OK: 'OK', DiagnosticStatus.WARN: 'WARN',
               DiagnosticStatus.ERROR: 'ERROR', DiagnosticStatus.STALE: 'STALE'}
-
-
-def descriptor(spec) -> ParameterDescriptor:
-    """ROS parameter descriptor (description with unit and range, numeric range) of a spec."""
-    unit = f' [{spec.unit}]' if spec.unit else ''
-    d = ParameterDescriptor(name=spec.name,
-                            description=f'{spec.description}{unit}; {spec.range_text()}')
-    if spec.kind is float and spec.low is not None and spec.high is not None:
-        d.floating_point_range = [FloatingPointRange(from_value=float(spec.low),
-                                                     to_value=float(spec.high), step=0.0)]
-    elif spec.kind is int and spec.low is not None and spec.high is not None:
-        d.integer_range = [IntegerRange(from_value=int(spec.low), to_value=int(spec.high),
-                                        step=0)]
-    return d
 
 
 def _kv(key: str, value) -> KeyValue:
