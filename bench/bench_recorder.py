@@ -67,6 +67,12 @@ def publisher(streams: int, seconds: float) -> None:
     while any(p.get_subscription_count() < 1 for p in pubs) and time.monotonic() < deadline:
         rclpy.spin_once(node, timeout_sec=0.1)
     matched = sum(p.get_subscription_count() >= 1 for p in pubs)
+    # The publisher side matches first; give the recorder's readers a second to match the
+    # writers too, or the first sample of a stream can be missed (a DDS discovery race that
+    # no subscriber can avoid for volatile topics, not a recorder drop).
+    settle = time.monotonic() + 1.0
+    while time.monotonic() < settle:
+        rclpy.spin_once(node, timeout_sec=0.1)
     print('START', flush=True)
     sent, ticks = 0, 0
     start = time.monotonic()

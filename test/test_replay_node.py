@@ -167,3 +167,134 @@ def test_damaged_bag_is_refused_without_hanging(processes, bag, tmp_path, damage
         assert 'is truncated' in log and 'messages in' in log and 'bag recover' in log
     else:
         assert 'is not an MCAP file' in log
+
+
+class DiagnosticsListener:
+    """Collects the per-window /diagnostics of one analyzer: stamp -> {mode: (level, values)}.
+
+    Arrays without measurements (the analyzer's STALE heartbeat while it has no input) only
+    set :attr:`seen`: they show that the analyzer's publisher has matched this subscription.
+    """
+
+    def __init__(self, ros, analyzer: str):
+        from diagnostic_msgs.msg import DiagnosticArray
+        self.ros = ros
+        self.prefix = f'{analyzer}: '
+        self.seen = False
+        self.windows: dict[int, dict[str, tuple[int, dict[str, str]]]] = {}
+        node = ros.node('diagnostics_listener_' + analyzer.strip('/').replace('/', '_'))
+        node.create_subscription(DiagnosticArray, '/diagnostics', self._on_array, 100)
+
+    def _on_array(self, msg) -> None:
+        modes = {s.name[len(self.prefix):]: (s.level[0], {kv.key: kv.value for kv in s.values})
+                 for s in msg.status if s.name.startswith(self.prefix)}
+        if not modes:
+            return
+        self.seen = True
+        if 'snr_db' in modes.get('inner race', (0, {}))[1]:
+            stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+            self.windows[stamp] = modes
+
+    def wait_seen(self, proc, timeout=60.0):
+        """Spin until the analyzer's heartbeat arrived (so no window will be missed)."""
+        assert self.ros.spin_until(lambda: self.seen or proc.poll() is not None, timeout)
+        assert proc.poll() is None, 'the analyzer exited'
+
+    def last_level(self, mode: str) -> int | None:
+        if not self.windows:
+            return None
+        return self.windows[max(self.windows)].get(mode, (None,))[0]
+
+
+def start_analyzer(processes, namespace):
+    return processes.start_python(
+        ['-m', 'bearing_sim_ros.nodes.envelope_analyzer', '--ros-args', '-r',
+         f'__ns:={namespace}'], name='analyzer')
+
+
+def test_imported_cwru_105_replayed_into_the_analyzer_raises_inner_race(
+        ros, processes, tmp_path):
+    from diagnostic_msgs.msg import DiagnosticStatus
+
+    from bearing_sim_ros.bag.cwru import import_cwru
+    bag = tmp_path / 'cwru105'
+    import_cwru(__import__('pathlib').Path(__file__).parent / 'data' / 'IR007_0_excerpt.mat',
+                bag, namespace='/cwru')
+    listener = DiagnosticsListener(ros, '/cwru/envelope_analyzer')
+    analyzer = start_analyzer(processes, '/cwru')
+    listener.wait_seen(analyzer)
+    replay = start_replay(processes, bag, 'rate:=2.0')
+    ros.spin_until(lambda: replay.poll() is not None and len(listener.windows) >= 10, 60)
+    assert replay.returncode == 0, processes.log_of(replay)
+    assert processes.stop(analyzer) == 0
+    assert len(listener.windows) == 11  # 6 s of signal: 1 s window, 0.5 s hop
+    assert listener.last_level('inner race') == DiagnosticStatus.ERROR[0]
+    for mode in ('outer race', 'ball', 'cage'):
+        assert listener.last_level(mode) == DiagnosticStatus.OK[0], listener.windows
+    shaft = {modes['inner race'][1]['shaft_hz'] for modes in listener.windows.values()}
+    assert shaft == {'29.950'}  # 1797 rpm from vibration/shaft_speed of the bag
+
+
+def test_replay_into_the_analyzer_gives_the_same_analysis_as_live(ros, processes, tmp_path):
+    """Live: sim (inner-race defect) -> analyzer A, recorded; replay -> analyzer B.
+
+    B is started at the beginning of one of A's windows, so both analyse the same samples:
+    every window B analyses has A's measurements, and the alarms end in the same state.
+    """
+    from diagnostic_msgs.msg import DiagnosticStatus
+    from rosbags.highlevel import AnyReader
+    out = tmp_path / 'live'
+    live = DiagnosticsListener(ros, '/live/envelope_analyzer')
+    recorder = processes.start_python(
+        ['-m', 'bearing_sim_ros.nodes.recorder', '--ros-args', '-r', '__ns:=/live',
+         '-p', f'output:={out}', '-p', 'discovery_period:=0.2'], name='recorder')
+    analyzer_a = start_analyzer(processes, '/live')
+    sim = processes.start_python(
+        ['-m', 'bearing_sim_ros.nodes.bearing_sim', '--ros-args', '-r', '__ns:=/live',
+         '-p', 'defect.location:=inner'], name='sim')
+    error = DiagnosticStatus.ERROR[0]
+    assert ros.spin_until(lambda: live.last_level('inner race') == error
+                          and len(live.windows) >= 12, 120), processes.log_of(sim)
+    for proc in (sim, analyzer_a, recorder):
+        assert processes.stop(proc) == 0, processes.log_of(proc)
+
+    reader = BagReader(out)
+    accel_topic, speed_topic = '/live/vibration/accel', '/live/vibration/shaft_speed'
+    with AnyReader([out]) as bag:
+        conns = [c for c in bag.connections if c.topic == accel_topic]
+        batches = [(stamp_of(bag.deserialize(raw, c.msgtype)), t)
+                   for c, t, raw in bag.messages(connections=conns)]
+    windows_a = sorted(live.windows)
+    # A window of A that starts at a recorded batch, at least one window after the start.
+    starts = {s: t for s, t in batches}
+    start = next(end - 1_000_000_000 for end in windows_a[2:]
+                 if end - 1_000_000_000 in starts)
+    offset = (starts[start] - reader.start_time) / 1e9 - 1e-6
+    replayed = DiagnosticsListener(ros, '/replay/envelope_analyzer')
+    analyzer_b = start_analyzer(processes, '/replay')
+    replayed.wait_seen(analyzer_b)
+    replay = start_replay(processes, out, f'start_offset:={offset:.9f}', 'rate:=2.0',
+                          f'topics:=[{accel_topic}, {speed_topic}]',
+                          f"remap:=['{accel_topic}:=/replay/vibration/accel', "
+                          f"'{speed_topic}:=/replay/vibration/shaft_speed']")
+    ros.spin_until(lambda: replay.poll() is not None, 120)
+    ros.spin_for(1.0)
+    assert replay.returncode == 0, processes.log_of(replay)
+    assert processes.stop(analyzer_b) == 0
+    common = sorted(set(replayed.windows) & set(live.windows))
+    assert len(common) >= 6 and common[0] == start + 1_000_000_000
+    for stamp in common:
+        for mode, (_, values) in live.windows[stamp].items():
+            if mode == 'input':
+                continue
+            other = replayed.windows[stamp][mode][1]
+            for key in ('expected_hz', 'peak_hz', 'snr_db', 'harmonics', 'band_hz'):
+                assert other[key] == values[key], (stamp, mode, key)
+    last = common[-1]
+    for mode in ('outer race', 'inner race', 'ball', 'cage'):
+        assert replayed.windows[last][mode][0] == live.windows[last][mode][0], mode
+    assert replayed.windows[last]['inner race'][0] == error
+
+
+def stamp_of(msg) -> int:
+    return msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
