@@ -6,7 +6,10 @@ A stream is what the bearing_sim node publishes on ``vibration/accel``: a 1200-s
 PointCloud2 batch (9.6 kB of points) at 10 Hz, reliable QoS, depth 100. A publisher process
 offers N such streams (``/bench/s<i>/vibration/accel``, pre-serialized, published on a 10 Hz
 timer); one recorder process records ``/bench/``; the bag is then counted. Printed per N:
-messages published and recorded, dropped, the recorder's CPU use and the bag's write rate.
+messages published and recorded, dropped by the recorder (gaps in the DDS publication
+sequence numbers after a stream's first recorded sample), samples a stream missed before DDS
+discovery had matched its reader (not a recorder drop, shown apart), the recorder's CPU use
+and the bag's write rate.
 The machine's core count and load are printed too, since the figures depend on what else
 runs. Prints figures only; never fails on time.
 
@@ -122,8 +125,24 @@ def run_level(streams: int, seconds: float, workdir: Path, env: dict) -> dict:
     fields = dict(item.split('=') for item in result.split()[1:])
     reader = BagReader(out)
     size = sum(f.stat().st_size for f in reader.files)
-    return {'streams': streams, 'matched': int(fields['matched']), 'sent': int(fields['sent']),
-            'recorded': reader.message_count, 'cpu': cpu, 'late': float(fields['late_s']),
+    sent = int(fields['sent'])
+    per_stream = sent // streams
+    # DDS publication sequence numbers (stored as the MCAP sequence) start at 1 per stream.
+    # A stream whose first recorded number is k > 1 missed k - 1 samples before its reader
+    # had matched the writer (discovery, not the recorder); anything missing after that is a
+    # recorder drop.
+    seqs: dict[str, list[int]] = {}
+    for msg in reader.messages():
+        seqs.setdefault(msg.topic, []).append(msg.sequence)
+    dropped = per_stream * (streams - len(seqs))
+    missed_at_start = 0
+    for numbers in seqs.values():
+        first = min(numbers)
+        missed_at_start += first - 1
+        dropped += per_stream - (first - 1) - len(set(numbers))
+    return {'streams': streams, 'matched': int(fields['matched']), 'sent': sent,
+            'recorded': reader.message_count, 'dropped': dropped,
+            'missed_at_start': missed_at_start, 'cpu': cpu, 'late': float(fields['late_s']),
             'mb_s': size / 1e6 / seconds}
 
 
@@ -144,24 +163,27 @@ def main() -> int:
           f'processes compete for the same cores), {args.seconds:g} s per level, '
           f'domain {domain}')
     print(f'{"streams":>7} {"msg/s":>7} {"MB/s in":>8} {"sent":>7} {"recorded":>8} '
-          f'{"dropped":>7} {"rec CPU":>7} {"bag MB/s":>8}  note')
+          f'{"dropped":>7} {"missed@start":>12} {"rec CPU":>7} {"bag MB/s":>8}  note')
     held = 0
     with tempfile.TemporaryDirectory(prefix='bench_recorder_') as tmp:
         for streams in (int(s) for s in args.streams.split(',')):
             r = run_level(streams, args.seconds, Path(tmp), env)
-            dropped = r['sent'] - r['recorded']
+            dropped = r['dropped']
             note = []
             if r['matched'] < streams:
                 note.append(f'only {r["matched"]} matched')
             if r['late'] > 0.05:
                 note.append(f'publisher {r["late"]:.2f} s behind (it is the limit)')
             print(f'{streams:7d} {10 * streams:7d} {0.096 * streams:8.2f} {r["sent"]:7d} '
-                  f'{r["recorded"]:8d} {dropped:7d} {100 * r["cpu"]:6.0f}% '
+                  f'{r["recorded"]:8d} {dropped:7d} {r["missed_at_start"]:12d} '
+                  f'{100 * r["cpu"]:6.0f}% '
                   f'{r["mb_s"]:8.2f}  {"; ".join(note)}', flush=True)
             if dropped == 0 and r['matched'] == streams and not note:
                 held = streams
             else:
                 break
+    print('(missed@start: samples published before the reader side of DDS discovery had '
+          'matched; dropped: lost by the recorder)')
     print(f'one recorder held {held} streams of 12 kHz (10 x 9.6 kB/s each) without a drop '
           f'at the load average {" ".join(f"{x:.2f}" for x in os.getloadavg())} (end)')
     lock.close()

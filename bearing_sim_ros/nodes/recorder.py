@@ -259,6 +259,11 @@ class Recorder(Node):
         except BagWriteError as err:
             self._fail(err)
             return
+        if self.bag.error:
+            self.get_logger().error(f'bag {self.bag.path} left unfinished after a write error; '
+                                    f'recover it with: python -m bearing_sim_ros.bag recover '
+                                    f'{self.bag.path}')
+            return
         files = len(info['relative_file_paths'])
         self.get_logger().info(
             f'closed {self.bag.path}: {info["message_count"]} messages on '
