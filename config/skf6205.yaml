@@ -39,7 +39,7 @@
     lubricant.traction_slope: 0.4  # Initial slope of the traction curve d mu / d v (eq. 34 made continuous) [s/m]
     sensor.resonance_hz: 5000.0  # Housing resonance excited by defect impacts [Hz]
     sensor.resonance_damping: 0.05  # Damping ratio of the housing resonance
-    sensor.resonance_gain: 4.0  # Peak gain of the resonance path (0 = off)
+    sensor.resonance_gain: 8.0  # Peak gain of the resonance path (0 = off)
     noise.accel_std: 0.05  # Standard deviation of white measurement noise [m/s^2]
     seed: 0  # Seed of the measurement noise (same seed + params = same output)
     solver.substeps: 9  # RK4 steps per sample; dt = 1 / (sample_rate * substeps) (9 at 12 kHz gives 9.26 us, the paper's 1e-5 s step rounded to divide the sample period)

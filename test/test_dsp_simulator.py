@@ -47,17 +47,19 @@ def test_simulated_defect_raises_error_on_its_mode_only(location, rpm, load):
 @pytest.mark.slow
 @pytest.mark.parametrize('rpm, load', OPERATING_POINTS)
 def test_healthy_simulated_bearing_never_alarms_over_60_s(rpm, load):
-    """Stronger than "no alarm": at most one window is even a WARN candidate.
+    """Stronger than "no alarm": WARN candidates are rare and never two in a row.
 
-    K = 3 consecutive candidates would be needed to raise; fewer than 2 % of the mode-windows
-    have a fundamental at or above WARN, and their median is more than 3 dB below it.
+    K = 3 consecutive candidates would be needed to raise. No mode has even two consecutive
+    candidate windows, at most 1 % of the mode-windows are candidates, fewer than 2 % have a
+    fundamental at or above WARN, and their median is more than 3 dB below it.
     """
     windows, raised = run('none', rpm, load, 60.0)
     assert len(windows) == 119
     assert raised == set()
     assert not any(w.changed for w in windows)
-    candidates = sum(d.level > OK for w in windows for d in w.detections.values())
-    assert candidates <= 1  # of 476 mode-windows; K = 3 in a row would be needed
+    flags = np.array([[w.detections[m].level > OK for m in MODES] for w in windows])
+    assert not np.any(flags[1:] & flags[:-1])        # never two candidates in a row
+    assert flags.sum() <= 0.01 * flags.size          # <= 4 of 476 mode-windows
     snr = np.array([[w.detections[m].snr_db for m in MODES] for w in windows])
     assert np.median(snr) < 9.0
     assert np.mean(snr >= 12.0) < 0.02

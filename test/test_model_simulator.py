@@ -194,15 +194,25 @@ def test_slip_is_an_outcome_of_drag_against_traction():
 
 
 def test_bpfo_amplitude_grows_with_defect_size():
-    amps = []
+    """Paper Figs. 14, 16, 17: the BPFO line grows with the defect (0.1778/0.3556/0.5334 mm).
+
+    Checked in the spectrum, as the paper plots it, and in the full-band envelope spectrum.
+    """
+    raw, env = [], []
     for width in (0.1778e-3, 0.3556e-3, 0.5334e-3):
         sim, r = run({'defect.location': 'outer', 'defect.width': width,
                       'defect.depth': width})
-        f, a = envelope(r.accel[:, 1])
+        x = r.accel[:, 1]
         bpfo = sim.frequencies().bpfo
-        near = (f > bpfo * 0.99) & (f < bpfo * 1.01)
-        amps.append(a[near].max())
-    assert amps[0] < amps[1] < amps[2]
+        window = np.hanning(x.size)
+        freqs = np.fft.rfftfreq(x.size, 1 / FS)
+        spectrum = np.abs(np.fft.rfft(x * window)) * 2 / window.sum()
+        near = (freqs > bpfo * 0.99) & (freqs < bpfo * 1.01)
+        raw.append(spectrum[near].max())
+        f, a = squared_envelope_spectrum(x, FS)
+        env.append(a[(f > bpfo * 0.99) & (f < bpfo * 1.01)].max())
+    assert raw[0] < raw[1] < raw[2]
+    assert env[0] < env[1] < env[2]
 
 
 def test_ground_truth_impacts_come_at_bpfo():

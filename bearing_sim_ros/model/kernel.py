@@ -24,8 +24,6 @@ import math
 from numba import njit
 import numpy as np
 
-from .skidding import traction_coefficient
-
 # Parameter vector layout.
 P_MASS, P_DAMPING, P_K, P_CLEARANCE, P_LOAD_X, P_LOAD_Y = 0, 1, 2, 3, 4, 5
 P_SHAFT_SPEED, P_W_NO_SLIP, P_PITCH_RADIUS, P_INERTIA = 6, 7, 8, 9
@@ -44,6 +42,20 @@ AUX_FX, AUX_FY, AUX_W_CAGE, AUX_CAGE, AUX_SHAFT, AUX_SPIN, AUX_LOADED, AUX_X, AU
 N_AUX = 9
 
 TWO_PI = 2.0 * math.pi
+
+
+@njit(cache=True, nogil=True, error_model='numpy', fastmath={'contract'})
+def traction_coefficient(slip_speed: float, mu_max: float, slope: float) -> float:
+    """Traction coefficient mu(dv) of the oil film, signed like ``slip_speed``.
+
+    A smooth, continuous form of eq. 34 (Gupta-type): with u = slope dv / mu_max,
+    ``mu = mu_max u / sqrt(1 + u^2)`` has the printed initial slope (0.4 s/m once the 0.04
+    misprint is fixed) and the printed limit 0.02, without eq. 34's jump at 0.05 m/s. (The
+    algebraic sigmoid rather than tanh: the same shape, and a square root is cheaper in the
+    time step.)
+    """
+    u = slope * slip_speed / mu_max
+    return mu_max * u / math.sqrt(1.0 + u * u)
 
 
 @njit(cache=True, nogil=True, inline='always', error_model='numpy', fastmath={'contract'})
@@ -152,13 +164,27 @@ def derivatives(p, cos_offset, sin_offset, x, y, vx, vy, cage, c_cage, s_cage, w
     return ax, ay, dw_cage, w_spin, fx, fy, n_loaded
 
 
+@njit(cache=True, nogil=True, inline='always', error_model='numpy', fastmath={'contract'})
+def _sos_step(sos, zi, axis, value):
+    """One sample through cascaded biquads (transposed direct form II), state in ``zi``."""
+    for j in range(sos.shape[0]):
+        out = sos[j, 0] * value + zi[axis, j, 0]
+        zi[axis, j, 0] = sos[j, 1] * value - sos[j, 4] * out + zi[axis, j, 1]
+        zi[axis, j, 1] = sos[j, 2] * value - sos[j, 5] * out
+        value = out
+    return value
+
+
 @njit(cache=True, nogil=True, error_model='numpy', fastmath={'contract'})
-def integrate(state, p, cos_offset, sin_offset, n_samples, substeps, accel_out, aux_out):
+def integrate(state, p, cos_offset, sin_offset, n_samples, substeps, accel_out, aux_out,
+              aa_sos, aa_state):
     """Advance ``state`` in place by ``n_samples`` output samples of ``substeps`` RK4 steps.
 
-    ``accel_out[k]`` receives (ax, ay) at sample k's instant and ``aux_out[k]`` the contact
-    force, cage speed and angles there. The step is ``p[P_DT]``; the shaft angle advances
-    exactly ``w_s dt`` per step.
+    ``accel_out[k]`` receives (ax, ay) at sample k's instant, passed through the anti-aliasing
+    low-pass ``aa_sos`` (second-order sections, a0 = 1) that runs at the step rate (state
+    ``aa_state[axis, section, 2]``, kept between calls), and ``aux_out[k]`` the contact force,
+    cage speed and angles there. The step is ``p[P_DT]``; the shaft angle advances exactly
+    ``w_s dt`` per step.
     """
     dt = p[P_DT]
     half = 0.5 * dt
@@ -175,9 +201,13 @@ def integrate(state, p, cos_offset, sin_offset, n_samples, substeps, accel_out, 
             c1, s1_ = _rotate(c0, s0, cage - cage0)
             a1x, a1y, d1w, s1, fx, fy, nl = derivatives(
                 p, cos_offset, sin_offset, x, y, vx, vy, cage, c1, s1_, w_cage, spin, shaft)
+            # Anti-aliasing: the acceleration at every step goes through the low-pass, as in
+            # a data-acquisition front end; only every `substeps`-th output is kept.
+            fxa = _sos_step(aa_sos, aa_state, 0, a1x)
+            fya = _sos_step(aa_sos, aa_state, 1, a1y)
             if s == 0:
-                accel_out[k, 0] = a1x
-                accel_out[k, 1] = a1y
+                accel_out[k, 0] = fxa
+                accel_out[k, 1] = fya
                 aux_out[k, AUX_FX] = fx
                 aux_out[k, AUX_FY] = fy
                 aux_out[k, AUX_W_CAGE] = w_cage

@@ -170,7 +170,7 @@ SPECS: tuple[ParamSpec, ...] = (
        10.0, 100000.0, live=True),
     _p('sensor.resonance_damping', 0.05, 'Damping ratio of the housing resonance', '',
        0.001, 1.0, live=True),
-    _p('sensor.resonance_gain', 4.0, 'Peak gain of the resonance path (0 = off)', '',
+    _p('sensor.resonance_gain', 8.0, 'Peak gain of the resonance path (0 = off)', '',
        0.0, 1000.0, live=True),
     _p('noise.accel_std', 0.05, 'Standard deviation of white measurement noise', 'm/s^2',
        0.0, 100.0, live=True),

@@ -53,6 +53,12 @@ class SensorPath:
         self.gain = gain
         self.noise_std = noise_std
 
+    def prime(self, accel: np.ndarray) -> None:
+        """Run the resonance over ``accel`` to set its state; draws no noise."""
+        for axis in range(2):
+            _, self._zi[axis] = signal.lfilter(self._b, self._a, accel[:, axis],
+                                               zi=self._zi[axis])
+
     def apply(self, accel: np.ndarray) -> np.ndarray:
         """Return the sensor reading for model acceleration ``accel`` (N, 2), m/s^2."""
         out = accel.copy()

@@ -19,7 +19,7 @@ import math
 from typing import Any
 
 import numpy as np
-from scipy import optimize
+from scipy import optimize, signal
 
 from . import defect as defect_mod
 from . import ehl, hertz, kernel, skidding
@@ -29,6 +29,22 @@ from .sensor import SensorPath
 
 RK4_STABILITY = 2.5
 """Largest |lambda dt| we accept; RK4's real-axis limit is 2.785."""
+
+SETTLE_SECONDS = 0.05
+"""Model time run before the first sample (start-up transient, see :meth:`_settle`)."""
+
+ANTI_ALIAS_ORDER = 8
+ANTI_ALIAS_CUTOFF = 0.45
+"""Anti-aliasing low-pass before sampling: Butterworth, order 8, -3 dB at 0.45 x sample rate
+(5.4 kHz at 12 kHz); -30 dB at 0.65 x sample rate, where content would fold back below 5 kHz."""
+
+
+def anti_aliasing_sos(sample_rate: int, substeps: int) -> np.ndarray:
+    """Second-order sections of the anti-aliasing filter, designed at the step rate."""
+    if substeps == 1:
+        return np.array([[1.0, 0.0, 0.0, 1.0, 0.0, 0.0]])      # nothing to decimate
+    return signal.butter(ANTI_ALIAS_ORDER, ANTI_ALIAS_CUTOFF * sample_rate,
+                         fs=sample_rate * substeps, output='sos')
 
 
 @dataclass(frozen=True)
@@ -136,6 +152,8 @@ class BearingSimulator:
         self._p = np.zeros(kernel.N_PARAMS)
         self._state = kernel.new_state()
         self._sample = 0
+        self._aa_sos = anti_aliasing_sos(self.sample_rate, self.substeps)
+        self._aa_state = np.zeros((2, self._aa_sos.shape[0], 2))
         self._configure(p)
         op = self.operating_point
         self._state[kernel.STATE_X], self._state[kernel.STATE_Y] = op.displacement
@@ -143,7 +161,7 @@ class BearingSimulator:
         self._sensor = SensorPath(self.sample_rate, p['sensor.resonance_hz'],
                                   p['sensor.resonance_damping'], p['sensor.resonance_gain'],
                                   p['noise.accel_std'], p['seed'])
-        self._last_aux = None
+        self._settle(SETTLE_SECONDS)
 
     # -- public API ---------------------------------------------------------------------------
 
@@ -189,7 +207,7 @@ class BearingSimulator:
         accel = np.empty((n, 2))
         aux = np.empty((n, kernel.N_AUX))
         kernel.integrate(self._state, self._p, self._cos_offset, self._sin_offset, n,
-                         self.substeps, accel, aux)
+                         self.substeps, accel, aux, self._aa_sos, self._aa_state)
         first = self._sample
         impacts = self._impacts(aux, first)
         self._sample += n
@@ -237,6 +255,19 @@ class BearingSimulator:
         self.params = new
 
     # -- internals ----------------------------------------------------------------------------
+
+    def _settle(self, seconds: float) -> None:
+        """Run the model (and the filters) before sample 0, output discarded.
+
+        The quasi-static start has no velocity, so the shaft rattles for a few ms before it
+        settles on its steady orbit; the stream should begin in steady state.
+        """
+        n = int(round(seconds * self.sample_rate))
+        accel = np.empty((n, 2))
+        aux = np.empty((n, kernel.N_AUX))
+        kernel.integrate(self._state, self._p, self._cos_offset, self._sin_offset, n,
+                         self.substeps, accel, aux, self._aa_sos, self._aa_state)
+        self._sensor.prime(accel)
 
     def _configure(self, p: Mapping[str, Any]) -> None:
         """Solve the operating point and fill the kernel's parameter vector."""

@@ -22,18 +22,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 import math
 
-from numba import njit
-
-
-@njit(cache=True, nogil=True, error_model='numpy')
-def traction_coefficient(slip_speed: float, mu_max: float, slope: float) -> float:
-    """Traction coefficient mu(dv) of the oil film, signed like ``slip_speed``.
-
-    A smooth, continuous form of eq. 34 (Gupta-type): ``mu = mu_max tanh(slope dv / mu_max)``
-    has the printed initial slope (0.4 s/m once the 0.04 misprint is fixed) and the printed
-    limit 0.02, without eq. 34's jump at 0.05 m/s.
-    """
-    return mu_max * math.tanh(slope * slip_speed / mu_max)
+from .kernel import traction_coefficient  # noqa: F401  (eq. 34; lives with the time step)
 
 
 @dataclass(frozen=True)
