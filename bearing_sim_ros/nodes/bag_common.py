@@ -5,8 +5,6 @@
 from __future__ import annotations
 
 import importlib
-import signal
-import threading
 
 from rclpy.duration import Duration
 from rclpy.exceptions import ParameterUninitializedException
@@ -74,22 +72,3 @@ def string_array(node: Node, name: str) -> list[str]:
         return list(node.get_parameter(name).value or [])
     except ParameterUninitializedException:
         return []
-
-
-def stop_on_signals() -> threading.Event:
-    """Make SIGINT and SIGTERM set the returned event instead of raising.
-
-    The nodes spin until the event is set and then finish their work (close the bag, let the
-    last messages be acknowledged): a signal never interrupts a write half-way. A second
-    signal raises KeyboardInterrupt as usual.
-    """
-    stop = threading.Event()
-
-    def handler(signum, frame):
-        if stop.is_set():
-            raise KeyboardInterrupt
-        stop.set()
-
-    signal.signal(signal.SIGINT, handler)
-    signal.signal(signal.SIGTERM, handler)
-    return stop

@@ -37,7 +37,8 @@ from ..bag import runinfo
 from ..bag.errors import BagWriteError
 from ..bag.qos import request_profile
 from ..bag.writer import BagWriter
-from .bag_common import import_message, qos_from_rclpy, qos_to_rclpy, stop_on_signals
+from .bag_common import import_message, qos_from_rclpy, qos_to_rclpy
+from .runtime import stop_on_signals
 
 
 def _absolute(pattern: str, namespace: str) -> str:

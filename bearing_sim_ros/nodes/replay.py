@@ -30,7 +30,8 @@ from ..bag.errors import BagError
 from ..bag.playback import PlaybackOptions, parse_remaps, schedule, select_topics
 from ..bag.qos import replay_profile
 from ..bag.reader import BagReader
-from .bag_common import import_message, qos_to_rclpy, stop_on_signals, string_array
+from .bag_common import import_message, qos_to_rclpy, string_array
+from .runtime import stop_on_signals
 
 
 class Replay(Node):

@@ -21,6 +21,25 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 
+def stop_on_signals() -> threading.Event:
+    """Make SIGINT and SIGTERM set the returned event instead of raising.
+
+    Nodes spin until the event is set and then finish their work (close the bag, let the last
+    messages be acknowledged): a signal never interrupts a write half-way. A second signal
+    raises KeyboardInterrupt as usual, for a user who really wants out.
+    """
+    stop = threading.Event()
+
+    def handler(signum, frame):
+        if stop.is_set():
+            raise KeyboardInterrupt
+        stop.set()
+
+    signal.signal(signal.SIGINT, handler)
+    signal.signal(signal.SIGTERM, handler)
+    return stop
+
+
 def spin_nodes(make_nodes: Callable[[], Sequence[Node]], args=None,
                on_stop: Callable[[Sequence[Node], SingleThreadedExecutor], None] | None = None,
                duration: float | None = None) -> int:
@@ -44,9 +63,8 @@ def spin_nodes(make_nodes: Callable[[], Sequence[Node]], args=None,
         Process exit status: 0 after a signal, 1 if the nodes could not be created.
     """
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    stop = threading.Event()
-    previous = {sig: signal.signal(sig, lambda *_: stop.set())
-                for sig in (signal.SIGINT, signal.SIGTERM)}
+    previous = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
+    stop = stop_on_signals()
     executor = SingleThreadedExecutor()
     nodes: Sequence[Node] = ()
     status = 0
