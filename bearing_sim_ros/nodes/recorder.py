@@ -31,14 +31,13 @@ from rclpy.node import Node
 from rclpy.parameter import parameter_value_to_python
 from rclpy.parameter_client import AsyncParameterClient
 from rclpy.qos import qos_profile_parameter_events
-from rclpy.signals import SignalHandlerOptions
 
 from ..bag import runinfo
 from ..bag.errors import BagWriteError
 from ..bag.qos import request_profile
 from ..bag.writer import BagWriter
 from .bag_common import import_message, qos_from_rclpy, qos_to_rclpy
-from .runtime import stop_on_signals
+from .runtime import init_rclpy, stop_on_signals
 
 
 def _absolute(pattern: str, namespace: str) -> str:
@@ -273,11 +272,9 @@ class Recorder(Node):
 
 def main(args=None) -> int:
     """Run the recorder until SIGINT/SIGTERM; exit status 1 if the bag could not be written."""
-    try:
-        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    except RuntimeError as err:  # rclpy._rclpy_pybind11.RCLError
-        print(f'error: invalid ROS arguments ({err}); values with ":=" or spaces need '
-              'quotes, e.g. -p "remap:=[\'/a:=/b\']"', file=sys.stderr)
+    error = init_rclpy(args)
+    if error:
+        print(error, file=sys.stderr)
         return 1
     stop = stop_on_signals()
     try:

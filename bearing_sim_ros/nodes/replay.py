@@ -24,14 +24,13 @@ from rclpy.duration import Duration
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.signals import SignalHandlerOptions
 
 from ..bag.errors import BagError
 from ..bag.playback import PlaybackOptions, parse_remaps, schedule, select_topics
 from ..bag.qos import replay_profile
 from ..bag.reader import BagReader
 from .bag_common import import_message, qos_to_rclpy, string_array
-from .runtime import stop_on_signals
+from .runtime import init_rclpy, stop_on_signals
 
 
 class Replay(Node):
@@ -133,11 +132,9 @@ class Replay(Node):
 
 def main(args=None) -> int:
     """Replay until the bag ends (or SIGINT/SIGTERM); exit status 2 if the bag is refused."""
-    try:
-        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    except RuntimeError as err:  # rclpy._rclpy_pybind11.RCLError
-        print(f'error: invalid ROS arguments ({err}); values with ":=" or spaces need '
-              'quotes, e.g. -p "remap:=[\'/a:=/b\']"', file=sys.stderr)
+    error = init_rclpy(args)
+    if error:
+        print(error, file=sys.stderr)
         return 2
     stop = stop_on_signals()
     logger = rclpy.logging.get_logger('replay')

@@ -21,6 +21,16 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 
+def init_rclpy(args=None) -> str | None:
+    """``rclpy.init`` without rclpy's signal handlers; an error text for bad ROS arguments."""
+    try:
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    except RuntimeError as err:  # rclpy._rclpy_pybind11.RCLError
+        return (f'error: invalid ROS arguments ({err}); values with ":=" or spaces need '
+                'quotes, e.g. -p "remap:=[\'/a:=/b\']"')
+    return None
+
+
 def stop_on_signals() -> threading.Event:
     """Make SIGINT and SIGTERM set the returned event instead of raising.
 
@@ -60,9 +70,13 @@ def spin_nodes(make_nodes: Callable[[], Sequence[Node]], args=None,
     Returns
     -------
     int
-        Process exit status: 0 after a signal, 1 if the nodes could not be created.
+        Process exit status: 0 after a signal, 1 if the nodes could not be created, 2 for
+        invalid ROS arguments.
     """
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    error = init_rclpy(args)
+    if error:
+        print(error, file=sys.stderr)
+        return 2
     previous = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
     stop = stop_on_signals()
     executor = SingleThreadedExecutor()
