@@ -15,6 +15,7 @@ take effect at the next batch. Pacing, stamps and QoS are described in the READM
 
 from __future__ import annotations
 
+import collections
 import math
 import sys
 import threading
@@ -83,6 +84,8 @@ class BearingSimNode(Node):
         self.batches = 0
         self.overruns = 0
         self.max_lag = 0.0
+        self._lags = collections.deque(maxlen=100)    # the last 10 s of batches at 10 Hz
+        self._wall_origin: float | None = None
         self._stop = threading.Event()
         self._start_stamp_ns = self.get_clock().now().nanoseconds
         self._thread = threading.Thread(target=self._run, name='bearing_sim_pacer', daemon=True)
@@ -149,6 +152,7 @@ class BearingSimNode(Node):
             # Lateness includes oversleeping (a descheduled process), not only slow steps.
             lag = time.monotonic() - deadline
             self.max_lag = max(self.max_lag, lag)
+            self._lags.append(lag)
             if lag > self.batch_size / (self.sample_rate * self.time_scale):
                 # More than a batch behind: catch up by publishing without waiting.
                 self.overruns += 1
@@ -218,6 +222,9 @@ class BearingSimNode(Node):
                                 values=[KeyValue(key=k, value=v) for k, v in values.items()])
 
     def _publish_health(self) -> None:
+        lags = sorted(self._lags) or [0.0]
+        p50, p99 = lags[len(lags) // 2], lags[min(len(lags) - 1, int(0.99 * len(lags)))]
+        behind = self.sim.samples_produced - self._samples_due()
         status = DiagnosticStatus(
             level=DiagnosticStatus.OK if self.overruns == 0 else DiagnosticStatus.WARN,
             name=f'{self.get_fully_qualified_name()}: stream',
@@ -227,10 +234,20 @@ class BearingSimNode(Node):
                     KeyValue(key='batches', value=str(self.batches)),
                     KeyValue(key='overruns', value=str(self.overruns)),
                     KeyValue(key='max_lag_ms', value=f'{self.max_lag * 1e3:.3f}'),
+                    KeyValue(key='lag_p50_ms', value=f'{p50 * 1e3:.3f}'),
+                    KeyValue(key='lag_p99_ms', value=f'{p99 * 1e3:.3f}'),
+                    KeyValue(key='samples_ahead', value=str(behind)),
                     KeyValue(key='time_scale', value=f'{self.time_scale:g}')])
         array = DiagnosticArray(status=[status])
         array.header.stamp = self.get_clock().now().to_msg()
         self.pub_diag.publish(array)
+
+    def _samples_due(self) -> int:
+        """Return how many samples real-time pacing should have produced by now."""
+        if self._wall_origin is None:
+            return 0
+        elapsed = (time.monotonic() - self._wall_origin) * self.sample_rate * self.time_scale
+        return int(elapsed) // self.batch_size * self.batch_size
 
     def stop(self) -> None:
         """Stop the pacing thread (idempotent); call before destroy_node."""
