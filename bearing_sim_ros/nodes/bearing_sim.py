@@ -16,7 +16,6 @@ take effect at the next batch. Pacing, stamps and QoS are described in the READM
 from __future__ import annotations
 
 import collections
-import math
 import sys
 import threading
 import time
@@ -29,12 +28,15 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import PointCloud2, PointField
 from std_msgs.msg import Float64
 
-from bearing_sim_ros.bag.layout import (
-    ACCEL_FIELDS,
-    encode_points,
-    field_specs,
-    sample_time_ns,
-    split_ns,
+from bearing_sim_ros.bag.layout import ACCEL_FIELDS, field_specs, split_ns
+from bearing_sim_ros.bag.simstream import (
+    ACCEL_TOPIC,
+    POINT_STEP,
+    SLIP_TOPIC,
+    SPEED_TOPIC,
+    TRUTH_TOPIC,
+    next_batch,
+    truth_name,
 )
 from bearing_sim_ros.model import BearingSimulator, ParameterError
 from bearing_sim_ros.model.params import SPEC_BY_NAME, SPECS
@@ -74,11 +76,10 @@ class BearingSimNode(Node):
         self._pending: dict = {}
         self.add_on_set_parameters_callback(self._on_set_parameters)
 
-        self.pub_accel = self.create_publisher(PointCloud2, 'vibration/accel', STREAM_QOS)
-        self.pub_speed = self.create_publisher(Float64, 'vibration/shaft_speed', STREAM_QOS)
-        self.pub_slip = self.create_publisher(Float64, 'vibration/cage_slip', STREAM_QOS)
-        self.pub_truth = self.create_publisher(DiagnosticStatus, 'vibration/ground_truth',
-                                               STREAM_QOS)
+        self.pub_accel = self.create_publisher(PointCloud2, ACCEL_TOPIC, STREAM_QOS)
+        self.pub_speed = self.create_publisher(Float64, SPEED_TOPIC, STREAM_QOS)
+        self.pub_slip = self.create_publisher(Float64, SLIP_TOPIC, STREAM_QOS)
+        self.pub_truth = self.create_publisher(DiagnosticStatus, TRUTH_TOPIC, STREAM_QOS)
         self.pub_diag = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
 
         self.batches = 0
@@ -168,58 +169,26 @@ class BearingSimNode(Node):
                 raise err
 
     def _publish_batch(self) -> None:
-        first = self.sim.samples_produced
-        result = self.sim.step_detailed(self.batch_size)
-        stamp_ns = sample_time_ns(self._start_stamp_ns, first, self.sample_rate)
+        batch = next_batch(self.sim, self.batch_size, self._start_stamp_ns)
         msg = PointCloud2()
-        msg.header.stamp.sec, msg.header.stamp.nanosec = split_ns(stamp_ns)
+        msg.header.stamp.sec, msg.header.stamp.nanosec = split_ns(batch.stamp_ns)
         msg.header.frame_id = self.frame_id
         msg.height = 1
-        msg.width = self.batch_size
+        msg.width = batch.width
         msg.fields = self._fields
         msg.is_bigendian = False
-        msg.point_step = 4 * len(ACCEL_FIELDS)
+        msg.point_step = POINT_STEP
         msg.row_step = msg.point_step * msg.width
-        msg.data = encode_points(result.accel)
+        msg.data = batch.data
         msg.is_dense = True
         self.pub_accel.publish(msg)
-        shaft_speed = self.sim.params['shaft_speed_rpm'] * 2.0 * math.pi / 60.0
-        self.pub_speed.publish(Float64(data=shaft_speed))
-        mean_cage = float(result.cage_speed.mean())
-        no_slip = self.sim.operating_point.no_slip_cage_speed
-        self.pub_slip.publish(Float64(data=1.0 - mean_cage / no_slip))
-        self.pub_truth.publish(self._ground_truth(result, mean_cage, stamp_ns))
+        self.pub_speed.publish(Float64(data=batch.shaft_speed))
+        self.pub_slip.publish(Float64(data=batch.cage_slip))
+        self.pub_truth.publish(DiagnosticStatus(
+            level=DiagnosticStatus.OK, name=truth_name(self.get_name()),
+            message=batch.truth_message, hardware_id=self.frame_id,
+            values=[KeyValue(key=k, value=v) for k, v in batch.truth_values.items()]))
         self.batches += 1
-
-    def _ground_truth(self, result, mean_cage: float, stamp_ns: int) -> DiagnosticStatus:
-        p = self.sim.params
-        freqs = self.sim.frequencies(mean_cage / (2.0 * math.pi))
-        location = p['defect.location']
-        impacts = [self._start_stamp_ns + round(t * 1e9 / self.sample_rate)
-                   for t in result.impacts]
-        values = {
-            'defect.location': location,
-            'defect.width': f'{p["defect.width"]:.6g}',
-            'defect.depth': f'{p["defect.depth"]:.6g}',
-            'defect.angle_deg': f'{p["defect.angle_deg"]:.6g}',
-            'shaft_hz': f'{freqs.shaft:.6f}',
-            'cage_hz': f'{freqs.ftf:.6f}',
-            'cage_slip': f'{1.0 - mean_cage / self.sim.operating_point.no_slip_cage_speed:.6g}',
-            'bpfo_hz': f'{freqs.bpfo:.6f}',
-            'bpfi_hz': f'{freqs.bpfi:.6f}',
-            'bsf_hz': f'{freqs.bsf:.6f}',
-            'ball_defect_hz': f'{freqs.ball_defect:.6f}',
-            'ftf_hz': f'{freqs.ftf:.6f}',
-            'radial_load': f'{p["radial_load"]:.6g}',
-            'batch_stamp_ns': str(stamp_ns),
-            'impact_count': str(len(impacts)),
-            'impact_stamps_ns': ','.join(str(t) for t in impacts),
-        }
-        text = 'healthy' if location == 'none' else (
-            f'{location} defect {p["defect.width"] * 1e3:.4g} mm wide')
-        return DiagnosticStatus(level=DiagnosticStatus.OK, name=f'{self.get_name()}: ground truth',
-                                message=text, hardware_id=self.frame_id,
-                                values=[KeyValue(key=k, value=v) for k, v in values.items()])
 
     def _publish_health(self) -> None:
         lags = sorted(self._lags) or [0.0]

@@ -1,0 +1,147 @@
+# Copyright 2026 The bearing_sim_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""What one simulator batch publishes, as plain data (no rclpy).
+
+The ``bearing_sim`` node and ``bearing-sim simulate`` both step the model through
+:func:`next_batch`; the node turns a :class:`SimBatch` into rclpy messages, ``simulate`` into
+CDR bytes with the ``rosbags`` Jazzy type store (:func:`serialize_batch`). One place builds
+the stamps, the accel batch layout and the ground-truth key/values.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+
+from .layout import ACCEL_FIELDS, encode_points, sample_time_ns
+
+ACCEL_TOPIC = 'vibration/accel'
+SPEED_TOPIC = 'vibration/shaft_speed'
+SLIP_TOPIC = 'vibration/cage_slip'
+TRUTH_TOPIC = 'vibration/ground_truth'
+TOPIC_TYPES = {ACCEL_TOPIC: 'sensor_msgs/msg/PointCloud2',
+               SPEED_TOPIC: 'std_msgs/msg/Float64',
+               SLIP_TOPIC: 'std_msgs/msg/Float64',
+               TRUTH_TOPIC: 'diagnostic_msgs/msg/DiagnosticStatus'}
+"""Relative topic names and types of the simulator's data streams."""
+
+POINT_STEP = 4 * len(ACCEL_FIELDS)
+
+
+@dataclass(frozen=True)
+class SimBatch:
+    """One batch of the simulator's streams.
+
+    Attributes
+    ----------
+    stamp_ns : int
+        Stamp of the first sample (sample counter, :func:`~.layout.sample_time_ns`).
+    width : int
+        Samples in the batch.
+    data : bytes
+        PointCloud2 ``data`` (little-endian float32 accel_x, accel_y rows).
+    shaft_speed : float
+        rad/s.
+    cage_slip : float
+        1 - mean cage speed / no-slip cage speed.
+    truth_message : str
+        ``DiagnosticStatus.message`` of the ground truth.
+    truth_values : dict
+        Ground-truth key -> value text, in publication order.
+    """
+
+    stamp_ns: int
+    width: int
+    data: bytes
+    shaft_speed: float
+    cage_slip: float
+    truth_message: str
+    truth_values: dict
+
+
+def next_batch(sim, batch_size: int, start_stamp_ns: int) -> SimBatch:
+    """Step ``sim`` (a :class:`~bearing_sim_ros.model.BearingSimulator`) by one batch."""
+    first = sim.samples_produced
+    result = sim.step_detailed(batch_size)
+    stamp_ns = sample_time_ns(start_stamp_ns, first, sim.sample_rate)
+    mean_cage = float(result.cage_speed.mean())
+    no_slip = sim.operating_point.no_slip_cage_speed
+    slip = 1.0 - mean_cage / no_slip
+    p = sim.params
+    freqs = sim.frequencies(mean_cage / (2.0 * math.pi))
+    location = p['defect.location']
+    impacts = [start_stamp_ns + round(t * 1e9 / sim.sample_rate) for t in result.impacts]
+    values = {
+        'defect.location': location,
+        'defect.width': f'{p["defect.width"]:.6g}',
+        'defect.depth': f'{p["defect.depth"]:.6g}',
+        'defect.angle_deg': f'{p["defect.angle_deg"]:.6g}',
+        'shaft_hz': f'{freqs.shaft:.6f}',
+        'cage_hz': f'{freqs.ftf:.6f}',
+        'cage_slip': f'{slip:.6g}',
+        'bpfo_hz': f'{freqs.bpfo:.6f}',
+        'bpfi_hz': f'{freqs.bpfi:.6f}',
+        'bsf_hz': f'{freqs.bsf:.6f}',
+        'ball_defect_hz': f'{freqs.ball_defect:.6f}',
+        'ftf_hz': f'{freqs.ftf:.6f}',
+        'radial_load': f'{p["radial_load"]:.6g}',
+        'batch_stamp_ns': str(stamp_ns),
+        'impact_count': str(len(impacts)),
+        'impact_stamps_ns': ','.join(str(t) for t in impacts),
+    }
+    text = 'healthy' if location == 'none' else (
+        f'{location} defect {p["defect.width"] * 1e3:.4g} mm wide')
+    return SimBatch(stamp_ns=stamp_ns, width=batch_size, data=encode_points(result.accel),
+                    shaft_speed=p['shaft_speed_rpm'] * 2.0 * math.pi / 60.0, cage_slip=slip,
+                    truth_message=text, truth_values=values)
+
+
+def truth_name(node_name: str) -> str:
+    """``DiagnosticStatus.name`` of the ground truth of node ``node_name``."""
+    return f'{node_name}: ground truth'
+
+
+class CdrEncoder:
+    """Serialise :class:`SimBatch` streams to CDR bytes as DDS delivers them (rosbags)."""
+
+    def __init__(self, frame_id: str, node_name: str = 'bearing_sim'):
+        from rosbags.typesys import Stores, get_typestore
+
+        from .layout import field_specs
+        self.store = get_typestore(Stores.ROS2_JAZZY)
+        t = self.store.types
+        self._t = t
+        self.frame_id = frame_id
+        self.node_name = node_name
+        self._fields = [t['sensor_msgs/msg/PointField'](name=f.name, offset=f.offset,
+                                                          datatype=f.datatype, count=f.count)
+                        for f in field_specs(ACCEL_FIELDS)]
+
+    def _cdr(self, msg, type_name: str) -> bytes:
+        data = bytes(self.store.serialize_cdr(msg, type_name))
+        return data + bytes(-len(data) % 4)
+
+    def encode(self, batch: SimBatch) -> dict[str, bytes]:
+        """Relative topic name -> CDR bytes of every message of the batch."""
+        import numpy as np
+
+        from .layout import split_ns
+        t = self._t
+        sec, nanosec = split_ns(batch.stamp_ns)
+        cloud = t['sensor_msgs/msg/PointCloud2'](
+            header=t['std_msgs/msg/Header'](
+                stamp=t['builtin_interfaces/msg/Time'](sec=sec, nanosec=nanosec),
+                frame_id=self.frame_id),
+            height=1, width=batch.width, fields=self._fields, is_bigendian=False,
+            point_step=POINT_STEP, row_step=POINT_STEP * batch.width,
+            data=np.frombuffer(batch.data, dtype=np.uint8), is_dense=True)
+        f64 = t['std_msgs/msg/Float64']
+        kv = t['diagnostic_msgs/msg/KeyValue']
+        truth = t['diagnostic_msgs/msg/DiagnosticStatus'](
+            level=0, name=truth_name(self.node_name), message=batch.truth_message,
+            hardware_id=self.frame_id,
+            values=[kv(key=k, value=v) for k, v in batch.truth_values.items()])
+        return {ACCEL_TOPIC: self._cdr(cloud, TOPIC_TYPES[ACCEL_TOPIC]),
+                SPEED_TOPIC: self._cdr(f64(data=batch.shaft_speed), TOPIC_TYPES[SPEED_TOPIC]),
+                SLIP_TOPIC: self._cdr(f64(data=batch.cage_slip), TOPIC_TYPES[SLIP_TOPIC]),
+                TRUTH_TOPIC: self._cdr(truth, TOPIC_TYPES[TRUTH_TOPIC])}
