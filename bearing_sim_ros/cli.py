@@ -4,9 +4,14 @@
 
     bearing-sim run [--config FILE] [--set key=value ...] [--duration S] [--record BAG]
 
+    bearing-sim simulate --config FILE [--set ...] --duration S --out BAG
+    bearing-sim import-cwru FILE.mat --out BAG [--channel DE|FE|BA] [--rpm R] [--sample-rate HZ]
+    bearing-sim analyze BAG [--json] [--plot FILE.png]
+    bearing-sim reproduce --out DIR [--quick]
+
 ``run`` starts the bearing_sim and envelope_analyzer nodes (and a recorder with ``--record``)
 in one process on ROS 2 and prints alarm transitions as they happen; other processes on the
-same ROS domain see all topics.
+same ROS domain see all topics. The other subcommands work offline, without rclpy.
 """
 
 from __future__ import annotations
@@ -141,6 +146,140 @@ def _demo_plot(path: str, sim_node, monitor) -> str:
                        sim_node.sim.geometry, timeline, title, end_s=monitor.elapsed())
 
 
+class Progress:
+    """A one-line progress bar on stderr (``label [#####     ]  50%``)."""
+
+    def __init__(self, label: str, width: int = 30):
+        self.label, self.width, self._last = label, width, -1
+
+    def __call__(self, fraction: float) -> None:
+        """Show ``fraction`` (0..1) done; ends the line at 1."""
+        pct = int(100 * min(max(fraction, 0.0), 1.0))
+        if pct == self._last:
+            return
+        self._last = pct
+        filled = self.width * pct // 100
+        sys.stderr.write(f'\r{self.label} [{"#" * filled}{" " * (self.width - filled)}] '
+                         f'{pct:3d}%' + ('\n' if pct == 100 else ''))
+        sys.stderr.flush()
+
+
+def _existing(path: str, what: str) -> str:
+    import os
+    if not os.path.exists(path):
+        raise CliError(f'{what} {path}: no such file or directory')
+    return path
+
+
+def cmd_simulate(args) -> int:
+    """Run the model without DDS, as fast as it goes, into a bag like a live recording."""
+    from bearing_sim_ros.offline import OfflineError, simulate_bag
+
+    values = scenario(args.config, args.set, None)
+    try:
+        info = simulate_bag(values, args.duration, args.out, progress=Progress('simulate'))
+    except OfflineError as err:
+        raise CliError(str(err)) from None
+    print(f'simulated {info["seconds"]:g} s ({info["samples"]} samples, {info["batches"]} '
+          f'batches) in {info["wall_s"]:.2f} s wall ({info["realtime_factor"]:.1f}x real '
+          f'time) into {args.out}')
+    return 0
+
+
+def cmd_import_cwru(args) -> int:
+    """Convert a CWRU .mat file into a bag in the vibration/accel layout."""
+    from bearing_sim_ros.bag.cwru import import_cwru
+    from bearing_sim_ros.bag.errors import BagError
+
+    _existing(args.mat, 'FILE.mat')
+    try:
+        rec = import_cwru(args.mat, args.out, channel=args.channel, rpm=args.rpm,
+                          sample_rate=args.sample_rate)
+    except (BagError, ValueError) as err:
+        raise CliError(str(err)) from None
+    print(f'imported CWRU record {rec.record} ({rec.variable}, {len(rec.accel_g)} samples at '
+          f'{rec.sample_rate} Hz, {rec.rpm:g} rpm) into {args.out}')
+    return 0
+
+
+def cmd_analyze(args) -> int:
+    """Run the envelope analyzer over a bag offline and give the verdict."""
+    import json
+
+    from bearing_sim_ros.offline import OfflineError, analyze_bag
+
+    try:
+        result = analyze_bag(args.bag, progress=None if args.json else Progress('analyze'))
+    except OfflineError as err:
+        raise CliError(str(err)) from None
+    summary = result.to_json()
+    if args.plot:
+        _analysis_plot(args.plot, result)
+    if args.json:
+        print(json.dumps(summary))
+        return 0
+    print(f'{args.bag}: {summary["windows"]} windows at {result.sample_rate:g} Hz, shaft '
+          f'{summary["shaft_hz"]} Hz; verdict: {summary["verdict"]}')
+    for mode, m in summary['modes'].items():
+        print(f'  {mode:<6} {m["level"]:<5} expected {m["expected_hz"]} Hz, peak '
+              f'{m["peak_hz"]} Hz, SNR {m["snr_db"]} dB')
+    for event in result.events:
+        print(f'  stream: {event.message}')
+    if args.plot:
+        print(f'plot: {args.plot}')
+    return 0
+
+
+def _analysis_plot(path: str, result) -> str:
+    import os
+
+    import numpy as np
+
+    from bearing_sim_ros.dsp.detection import LEVEL_NAMES
+    from bearing_sim_ros.dsp.frequencies import MODE_LABELS
+    from bearing_sim_ros.plots import analysis_figure
+
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    last = result.last_trusted or (result.windows[-1] if result.windows else None)
+    if last is None:
+        block, freqs, amp = result.samples(), np.zeros(0), np.zeros(0)
+    else:
+        block = result.samples(last.start_ns, last.end_ns)
+        freqs, amp = last.freqs_hz, last.amplitude
+    timeline, previous = [], {}
+    for w in result.windows:
+        t = (w.end_ns - result.start_ns) / 1e9
+        for mode, level in w.levels.items():
+            text = LEVEL_NAMES[level] if w.trusted else 'STALE'
+            if previous.get(mode) != text:
+                timeline.append((t, MODE_LABELS[mode], text))
+                previous[mode] = text
+    end = (result.windows[-1].end_ns - result.start_ns) / 1e9 if result.windows else None
+    return analysis_figure(path, block if block.size else np.zeros(1), result.sample_rate or 1.0,
+                           freqs, amp, result.shaft_hz, result.geometry, timeline,
+                           os.path.basename(os.path.normpath(result.path)), end_s=end)
+
+
+def cmd_reproduce(args) -> int:
+    """Regenerate the model paper's Figs. 10-22 and a comparison table (REPRODUCTION.md)."""
+    from bearing_sim_ros.reproduce import reproduce
+
+    md = reproduce(args.out, seconds=1.5 if args.quick else 4.0,
+                   progress=Progress('reproduce'))
+    print(f'wrote {md} and the figures in {args.out}')
+    return 0
+
+
+def _positive(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'{text!r} is not a number') from None
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f'{text} must be > 0')
+    return value
+
+
 def build_parser() -> argparse.ArgumentParser:
     """Build the argument parser of ``bearing-sim``."""
     parser = argparse.ArgumentParser(prog='bearing-sim', description=__doc__.splitlines()[0])
@@ -158,6 +297,43 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument('--plot', metavar='PNG', help='write a figure at the end: waveform, '
                      'envelope spectrum with fault lines, alarm levels over time')
     run.set_defaults(func=cmd_run)
+
+    sim = sub.add_parser('simulate', help='the model without DDS, as fast as it runs, into '
+                         'a bag like a live recording', description=cmd_simulate.__doc__)
+    sim.add_argument('--config', required=True, help='ROS parameter file (e.g. '
+                     f'{DEMO_SCENARIO}, looked up in the package config/ too)')
+    sim.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
+                     help='override one parameter (repeatable)')
+    sim.add_argument('--duration', type=_positive, required=True, help='simulated seconds')
+    sim.add_argument('--out', required=True, metavar='BAG', help='bag directory to create')
+    sim.set_defaults(func=cmd_simulate)
+
+    imp = sub.add_parser('import-cwru', help='convert a CWRU .mat file into a bag',
+                         description=cmd_import_cwru.__doc__)
+    imp.add_argument('mat', metavar='FILE.mat')
+    imp.add_argument('--out', required=True, metavar='BAG', help='bag directory to create')
+    imp.add_argument('--channel', default='DE', choices=['DE', 'FE', 'BA'])
+    imp.add_argument('--rpm', type=_positive, default=None,
+                     help="motor speed (default: the file's XnnnRPM)")
+    imp.add_argument('--sample-rate', type=int, default=None, metavar='HZ',
+                     help='default 12000 (48000 for the normal baseline records 97-100)')
+    imp.set_defaults(func=cmd_import_cwru)
+
+    ana = sub.add_parser('analyze', help='envelope analysis of a bag offline: verdict per mode',
+                         description=cmd_analyze.__doc__)
+    ana.add_argument('bag', metavar='BAG')
+    ana.add_argument('--json', action='store_true', help='print one JSON object (see the '
+                     'docs for the schema)')
+    ana.add_argument('--plot', metavar='FILE.png', help='waveform, spectrum, envelope '
+                     'spectrum with fault lines, alarm levels over time')
+    ana.set_defaults(func=cmd_analyze)
+
+    rep = sub.add_parser('reproduce', help="regenerate the model paper's figures and "
+                         'REPRODUCTION.md', description=cmd_reproduce.__doc__)
+    rep.add_argument('--out', required=True, metavar='DIR')
+    rep.add_argument('--quick', action='store_true', help='1.5 s of signal per case instead '
+                     'of 4 s (same cases, coarser amplitudes)')
+    rep.set_defaults(func=cmd_reproduce)
     return parser
 
 

@@ -24,6 +24,64 @@ def fault_markers(geometry: BearingGeometry, shaft_hz: float) -> dict[str, float
     return {'outer race': f.bpfo, 'inner race': f.bpfi, 'ball': f.ball_defect, 'cage': f.ftf}
 
 
+def _pyplot():
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def waveform_panel(ax, waveform: np.ndarray, sample_rate: float, title: str) -> None:
+    """Time waveform, ms on the x axis."""
+    t = np.arange(waveform.size) / sample_rate
+    ax.plot(t * 1e3, waveform, lw=0.6, color='k')
+    ax.set(xlabel='time [ms]', ylabel='accel_y [m/s²]', title=title)
+
+
+def spectrum_panel(ax, freqs: np.ndarray, amp: np.ndarray, shaft_hz: float | None,
+                   geometry: BearingGeometry, title: str, ylabel: str,
+                   harmonics: int = 3, max_hz: float = 600.0,
+                   modes: Sequence[str] | None = None) -> None:
+    """Spectrum up to ``max_hz`` with dashed lines at the fault-frequency harmonics."""
+    keep = (freqs <= max_hz) & (freqs >= 2.0)     # no DC
+    ax.plot(freqs[keep], amp[keep], lw=0.8, color='k')
+    if shaft_hz:
+        for mode, f0 in fault_markers(geometry, shaft_hz).items():
+            if modes is not None and mode not in modes:
+                continue
+            for k in range(1, harmonics + 1):
+                if k * f0 <= max_hz:
+                    ax.axvline(k * f0, color=MODE_COLOURS[mode], ls='--', lw=0.8, alpha=0.7,
+                               label=f'{mode} ({f0:.1f} Hz)' if k == 1 else None)
+        ax.legend(loc='upper right', fontsize=8)
+    ax.set(xlabel='frequency [Hz]', ylabel=ylabel, title=title)
+
+
+def alarm_panel(ax, timeline: Sequence[tuple[float, str, str]], end_s: float | None) -> None:
+    """Step plot of each mode's alarm level over time."""
+    end = end_s if end_s is not None else max([r[0] for r in timeline], default=0.0) + 1.0
+    for mode, colour in MODE_COLOURS.items():
+        rows = [(ts, LEVEL_VALUE.get(level, -1)) for ts, m, level in timeline if m == mode]
+        if not rows:
+            continue
+        times = [r[0] for r in rows] + [end]
+        levels = [r[1] for r in rows] + [rows[-1][1]]
+        ax.step(times, levels, where='post', color=colour, label=mode, lw=1.5)
+    ax.set_yticks([-1, 0, 1, 2], ['STALE', 'OK', 'WARN', 'ERROR'])
+    ax.set(xlabel='time since start [s]', title='alarm levels')
+    ax.legend(loc='upper left', fontsize=8)
+
+
+def amplitude_spectrum(x: np.ndarray, sample_rate: float, pad_to: int | None = None
+                       ) -> tuple[np.ndarray, np.ndarray]:
+    """Single-sided amplitude spectrum (Hann window, amplitude-corrected), optional zero pad."""
+    x = np.asarray(x, dtype=float)
+    window = np.hanning(x.size)
+    n = max(x.size, pad_to or 0)
+    amp = np.abs(np.fft.rfft((x - x.mean()) * window, n)) * 2 / window.sum()
+    return np.fft.rfftfreq(n, 1 / sample_rate), amp
+
+
 def demo_figure(path: str, waveform: np.ndarray, sample_rate: float, spectrum_hz: np.ndarray,
                 spectrum_amp: np.ndarray, shaft_hz: float | None, geometry: BearingGeometry,
                 timeline: Sequence[tuple[float, str, str]], title: str,
@@ -43,41 +101,40 @@ def demo_figure(path: str, waveform: np.ndarray, sample_rate: float, spectrum_hz
     end_s : float, optional
         End of the timeline (default: 1 s after the last transition).
     """
-    import matplotlib
-    matplotlib.use('Agg')
-    import matplotlib.pyplot as plt
-
+    plt = _pyplot()
     fig, axes = plt.subplots(3, 1, figsize=(10, 9), constrained_layout=True)
-    ax = axes[0]
-    t = np.arange(waveform.size) / sample_rate
-    ax.plot(t * 1e3, waveform, lw=0.6, color='k')
-    ax.set(xlabel='time [ms]', ylabel='accel_y [m/s²]', title=f'{title}: time waveform')
+    waveform_panel(axes[0], waveform, sample_rate, f'{title}: time waveform')
+    spectrum_panel(axes[1], spectrum_hz, spectrum_amp, shaft_hz, geometry,
+                   'envelope spectrum (latest window) with fault-frequency harmonics',
+                   'squared envelope', harmonics, max_hz)
+    alarm_panel(axes[2], timeline, end_s)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
 
-    ax = axes[1]
-    keep = (spectrum_hz <= max_hz) & (spectrum_hz >= 2.0)     # no DC
-    ax.plot(spectrum_hz[keep], spectrum_amp[keep], lw=0.8, color='k')
-    if shaft_hz:
-        for mode, f0 in fault_markers(geometry, shaft_hz).items():
-            for k in range(1, harmonics + 1):
-                if k * f0 <= max_hz:
-                    ax.axvline(k * f0, color=MODE_COLOURS[mode], ls='--', lw=0.8, alpha=0.7,
-                               label=f'{mode} ({f0:.1f} Hz)' if k == 1 else None)
-        ax.legend(loc='upper right', fontsize=8)
-    ax.set(xlabel='frequency [Hz]', ylabel='squared envelope',
-           title='envelope spectrum (latest window) with fault-frequency harmonics')
 
-    ax = axes[2]
-    end = end_s if end_s is not None else max([r[0] for r in timeline], default=0.0) + 1.0
-    for mode, colour in MODE_COLOURS.items():
-        rows = [(ts, LEVEL_VALUE.get(level, -1)) for ts, m, level in timeline if m == mode]
-        if not rows:
-            continue
-        times = [r[0] for r in rows] + [end]
-        levels = [r[1] for r in rows] + [rows[-1][1]]
-        ax.step(times, levels, where='post', color=colour, label=mode, lw=1.5)
-    ax.set_yticks([-1, 0, 1, 2], ['STALE', 'OK', 'WARN', 'ERROR'])
-    ax.set(xlabel='time since start [s]', title='alarm levels')
-    ax.legend(loc='upper left', fontsize=8)
+def analysis_figure(path: str, waveform: np.ndarray, sample_rate: float,
+                    envelope_hz: np.ndarray, envelope_amp: np.ndarray, shaft_hz: float | None,
+                    geometry: BearingGeometry, timeline: Sequence[tuple[float, str, str]],
+                    title: str, end_s: float | None = None, harmonics: int = 3,
+                    max_hz: float = 600.0) -> str:
+    """Four panels: waveform, spectrum and envelope spectrum with fault lines, alarm levels.
+
+    ``waveform`` is the analysed window (its spectrum is drawn too); the envelope spectrum is
+    the analyzer's for that window.
+    """
+    plt = _pyplot()
+    fig, axes = plt.subplots(4, 1, figsize=(10, 12), constrained_layout=True)
+    shown = waveform[-int(0.25 * sample_rate):]
+    waveform_panel(axes[0], shown, sample_rate, f'{title}: time waveform (last 0.25 s)')
+    freqs, amp = amplitude_spectrum(waveform, sample_rate)
+    spectrum_panel(axes[1], freqs, amp, shaft_hz, geometry,
+                   'spectrum (last window) with fault-frequency harmonics',
+                   'amplitude [m/s²]', harmonics, max_hz)
+    spectrum_panel(axes[2], envelope_hz, envelope_amp, shaft_hz, geometry,
+                   'envelope spectrum (last window) with fault-frequency harmonics',
+                   'squared envelope', harmonics, max_hz)
+    alarm_panel(axes[3], timeline, end_s)
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path

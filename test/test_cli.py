@@ -63,3 +63,180 @@ def test_parse_set_types_values_from_the_schema():
 def test_help_lists_the_subcommand():
     out = bearing_sim('--help')
     assert out.returncode == 0 and 'run' in out.stdout
+
+
+# -- offline subcommands -------------------------------------------------------------------
+
+DATA = __import__('pathlib').Path(__file__).parent / 'data'
+LIVE_RECORDS = {'bearing_sim_ros.run', 'bearing_sim.parameters', 'bearing_sim.geometry',
+                'bearing_sim.source'}
+SIM_TOPICS = {'/vibration/accel': 'sensor_msgs/msg/PointCloud2',
+              '/vibration/shaft_speed': 'std_msgs/msg/Float64',
+              '/vibration/cage_slip': 'std_msgs/msg/Float64',
+              '/vibration/ground_truth': 'diagnostic_msgs/msg/DiagnosticStatus'}
+TRUTH_KEYS = ['defect.location', 'defect.width', 'defect.depth', 'defect.angle_deg', 'shaft_hz',
+              'cage_hz', 'cage_slip', 'bpfo_hz', 'bpfi_hz', 'bsf_hz', 'ball_defect_hz', 'ftf_hz',
+              'radial_load', 'batch_stamp_ns', 'impact_count', 'impact_stamps_ns']
+
+
+@pytest.fixture(scope='module')
+def outer_bag(tmp_path_factory):
+    bag = tmp_path_factory.mktemp('sim') / 'outer'
+    out = bearing_sim('simulate', '--config', 'demo_outer_race.yaml', '--duration', '3',
+                      '--out', str(bag))
+    assert out.returncode == 0, out.stderr
+    assert 'real time' in out.stdout and '100%' in out.stderr
+    return bag
+
+
+@pytest.fixture(scope='module')
+def cwru_bag(tmp_path_factory):
+    bag = tmp_path_factory.mktemp('cwru') / 'ir007'
+    out = bearing_sim('import-cwru', str(DATA / 'IR007_0_excerpt.mat'), '--out', str(bag))
+    assert out.returncode == 0, out.stderr
+    assert 'record 105' in out.stdout
+    return bag
+
+
+def test_simulate_writes_a_bag_like_a_live_recording(outer_bag):
+    from rosbags.typesys import Stores, get_typestore
+
+    from bearing_sim_ros.bag import runinfo
+    from bearing_sim_ros.bag.layout import decode_points, stamp_ns
+    from bearing_sim_ros.bag.reader import BagReader
+    from bearing_sim_ros.model.params import SPECS
+
+    reader = BagReader(outer_bag)
+    assert {n: t.type for n, t in reader.topics.items()} == SIM_TOPICS
+    assert all(t.message_count == 30 for t in reader.topics.values())    # 3 s of 0.1 s
+    meta = reader.user_metadata()
+    assert LIVE_RECORDS <= set(meta)
+    assert meta[runinfo.RUN]['source'] == 'simulate'
+    assert set(meta[runinfo.RUN]) == {'package_version', 'source', 'created_at_ns', 'recorder',
+                                      'namespace', 'topics', 'ros_distro',
+                                      'rmw_implementation', 'ros_domain_id'}
+    assert {s.name for s in SPECS} <= set(meta[runinfo.PARAMETERS])
+    geometry = runinfo.decoded(meta[runinfo.GEOMETRY])
+    assert geometry['sample_rate'] == 12000 and 'ratio.bpfo' in geometry
+    assert meta[runinfo.SOURCE]['available'] == 'true'
+    store = get_typestore(Stores.ROS2_JAZZY)
+    stamps, count = [], 0
+    for msg in reader.messages(['/vibration/accel']):
+        cloud = store.deserialize_cdr(msg.data, msg.type)
+        count += decode_points(cloud).shape[0]
+        stamps.append(stamp_ns(cloud.header.stamp))
+    assert count == 36000
+    assert set(int(d) for d in __import__('numpy').diff(stamps)) == {100_000_000}
+    truth = [store.deserialize_cdr(m.data, m.type)
+             for m in reader.messages(['/vibration/ground_truth'])]
+    assert [kv.key for kv in truth[0].values] == TRUTH_KEYS
+    assert truth[0].name == 'bearing_sim: ground truth'
+    assert {t.values[0].value for t in truth} == {'outer'}
+
+
+@pytest.mark.ros
+def test_simulate_metadata_keys_equal_a_live_recording(outer_bag, tmp_path):
+    from bearing_sim_ros.bag import runinfo
+    from bearing_sim_ros.bag.reader import BagReader
+
+    live = tmp_path / 'live'
+    out = bearing_sim('run', '--duration', '4', '--record', str(live))
+    assert out.returncode == 0, out.stderr
+    a, b = BagReader(live).user_metadata(), BagReader(outer_bag).user_metadata()
+    assert set(b) == set(a)
+    for name in (runinfo.RUN, runinfo.GEOMETRY, runinfo.SOURCE):
+        assert set(b[name]) == set(a[name]), name
+    # The live node also has rclpy's own node parameters.
+    ros_only = {'use_sim_time', 'start_type_description_service'}
+    assert set(b[runinfo.PARAMETERS]) == set(a[runinfo.PARAMETERS]) - ros_only
+    assert set(SIM_TOPICS) <= set(BagReader(live).topics)
+
+
+def _analyze_json(bag):
+    import json
+    out = bearing_sim('analyze', str(bag), '--json')
+    assert out.returncode == 0, out.stderr
+    assert len(out.stdout.strip().splitlines()) == 1
+    result = json.loads(out.stdout)
+    assert set(result) == {'verdict', 'modes', 'shaft_hz', 'windows'}
+    assert set(result['modes']) == {'outer', 'inner', 'ball', 'cage'}
+    for mode in result['modes'].values():
+        assert set(mode) == {'level', 'expected_hz', 'peak_hz', 'snr_db'}
+        assert mode['level'] in ('OK', 'WARN', 'ERROR')
+    return result
+
+
+def test_analyze_json_finds_the_simulated_outer_race_defect(outer_bag):
+    result = _analyze_json(outer_bag)
+    assert result['verdict'] == 'outer'
+    assert result['windows'] == 5
+    assert result['shaft_hz'] == pytest.approx(1750 / 60, abs=1e-3)
+    assert result['modes']['outer']['level'] == 'ERROR'
+    assert result['modes']['inner']['level'] == 'OK'
+    assert result['modes']['outer']['peak_hz'] == pytest.approx(104.4, rel=0.01)
+
+
+def test_analyze_json_finds_the_cwru_inner_race_defect(cwru_bag):
+    result = _analyze_json(cwru_bag)
+    assert result['verdict'] == 'inner'
+    assert result['shaft_hz'] == pytest.approx(1797 / 60, abs=1e-3)
+    assert result['modes']['inner']['level'] in ('WARN', 'ERROR')
+
+
+def test_analyze_plot_writes_a_png(outer_bag, tmp_path):
+    png = tmp_path / 'analysis.png'
+    out = bearing_sim('analyze', str(outer_bag), '--plot', str(png))
+    assert out.returncode == 0, out.stderr
+    assert 'verdict: outer' in out.stdout
+    assert png.read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
+
+
+def test_reproduce_quick_writes_figures_and_the_table(tmp_path):
+    import re
+    out = bearing_sim('reproduce', '--out', str(tmp_path), '--quick')
+    assert out.returncode == 0, out.stderr
+    pngs = sorted(p.name for p in tmp_path.glob('*.png'))
+    assert len(pngs) == 10 and pngs[0] == 'fig10_healthy.png' and 'fig22_compound.png' in pngs
+    md = (tmp_path / 'REPRODUCTION.md').read_text()
+    bpfi = re.search(r'^\| BPFI \| 157\.94 \| 158\.1 \(Fig\. 12\) \| ([\d.]+) \| ([\d.]+) \|', md,
+                     re.M)
+    bpfo = re.search(r'^\| BPFO \| 104\.56 \| 104\.4 \(Fig\. 14\) \| ([\d.]+) \| ([\d.]+) \|', md,
+                     re.M)
+    assert bpfi and bpfo, md
+    assert float(bpfi.group(2)) == pytest.approx(158.1, abs=0.3)
+    assert float(bpfo.group(2)) == pytest.approx(104.4, abs=0.3)
+    assert 'BPFO amplitude increases with defect size' in md
+    assert 'differs' in md           # the BPFI size trend is stated as a difference
+
+
+@pytest.mark.parametrize('args, fragment', [
+    (['simulate', '--config', 'no/such.yaml', '--duration', '1', '--out', 'x'], 'no such file'),
+    (['simulate', '--config', 'demo_outer_race.yaml', '--set', 'radial_load', '--duration',
+      '1', '--out', 'x'], 'expected key=value'),
+    (['simulate', '--config', 'demo_outer_race.yaml', '--set', 'warp=1', '--duration', '1',
+      '--out', 'x'], 'unknown parameter'),
+    (['import-cwru', 'no/such.mat', '--out', 'x'], 'no such file'),
+    (['analyze', 'no/such/bag'], 'no such file'),
+])
+def test_offline_errors_are_one_clear_line_with_status_2(args, fragment):
+    out = bearing_sim(*args)
+    assert out.returncode == 2
+    assert fragment in out.stderr
+    assert 'Traceback' not in out.stderr
+    assert len(out.stderr.strip().splitlines()) == 1
+
+
+def test_analyze_on_a_garbage_file_is_a_clear_error(tmp_path):
+    junk = tmp_path / 'junk.mcap'
+    junk.write_bytes(b'this is not a bag' * 100)
+    out = bearing_sim('analyze', str(junk), '--json')
+    assert out.returncode == 2, out.stdout
+    assert 'not a readable bag' in out.stderr
+    assert 'Traceback' not in out.stderr and out.stdout == ''
+    assert len(out.stderr.strip().splitlines()) == 1
+
+
+def test_help_of_every_subcommand():
+    for command in ('simulate', 'import-cwru', 'analyze', 'reproduce'):
+        out = bearing_sim(command, '--help')
+        assert out.returncode == 0 and 'usage: bearing-sim ' + command in out.stdout

@@ -1,0 +1,236 @@
+# Copyright 2026 The bearing_sim_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""Offline work of ``bearing-sim`` (no rclpy): simulate into a bag, analyse a bag.
+
+:func:`simulate_bag` steps the model as fast as it runs and writes the topics, message layout
+and metadata records of a live recording (:mod:`bearing_sim_ros.bag.simstream` builds the
+batches for the node and for this). :func:`analyze_bag` runs the envelope analyzer's
+:class:`~bearing_sim_ros.dsp.streaming.StreamingAnalyzer` over a bag's accel stream.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+import math
+import os
+import time
+from typing import Any
+
+import numpy as np
+
+from .bag import runinfo
+from .bag.simstream import TOPIC_TYPES, CdrEncoder, next_batch
+
+SIM_NODE = '/bearing_sim'
+STREAM_QOS_DEPTH = 100
+"""The node's STREAM_QOS: reliable, keep-last 100, volatile."""
+
+
+class OfflineError(Exception):
+    """A bad input of an offline command (one line for the user)."""
+
+
+def simulate_bag(values: Mapping[str, Any], duration: float, out: str,
+                 progress: Callable[[float], None] | None = None,
+                 start_ns: int | None = None) -> dict:
+    """Simulate ``duration`` seconds with parameters ``values`` into the bag ``out``.
+
+    Returns a summary: samples, batches, wall seconds, simulated seconds per wall second.
+    """
+    from .bag.qos import QosProfile
+    from .bag.writer import BagWriter
+    from .model import BearingSimulator
+
+    if not (math.isfinite(duration) and duration > 0):
+        raise OfflineError(f'--duration {duration:g}: must be > 0 s')
+    if os.path.exists(out):
+        raise OfflineError(f'--out {out}: already exists (choose a new bag directory)')
+    sim = BearingSimulator(values)
+    params = dict(sim.params)
+    batch_size = int(params['batch_size'])
+    batches = max(1, math.ceil(duration * sim.sample_rate / batch_size))
+    start = time.time_ns() if start_ns is None else start_ns
+    encoder = CdrEncoder(params['frame_id'])
+    topics = {rel: '/' + rel for rel in TOPIC_TYPES}
+    offered = [QosProfile(history=1, depth=STREAM_QOS_DEPTH, reliability=1, durability=2)]
+    wall0 = time.perf_counter()
+    with BagWriter(out, custom_data={'bearing_sim_ros.source': 'simulate'}) as bag:
+        for rel, type_name in TOPIC_TYPES.items():
+            bag.add_topic(topics[rel], type_name, offered)
+        bag.add_metadata(runinfo.RUN, runinfo.run_record(
+            'simulate', recorder='bearing-sim simulate', namespace='/',
+            topics=sorted(topics.values()), ros_distro=os.environ.get('ROS_DISTRO', 'jazzy'),
+            rmw_implementation='none (written in-process, no DDS)',
+            ros_domain_id=os.environ.get('ROS_DOMAIN_ID', '0')))
+        bag.add_metadata(runinfo.PARAMETERS, runinfo.parameters_record(params))
+        bag.add_metadata(runinfo.GEOMETRY, runinfo.geometry_record(params))
+        bag.add_metadata(runinfo.SOURCE, runinfo.source_record(
+            SIM_NODE, True, 'simulated in-process by bearing-sim simulate (no DDS)'))
+        for k in range(batches):
+            batch = next_batch(sim, batch_size, start)
+            for rel, data in encoder.encode(batch).items():
+                bag.write(topics[rel], data, log_time=batch.stamp_ns,
+                          publish_time=batch.stamp_ns, sequence=k + 1)
+            if progress is not None:
+                progress((k + 1) / batches)
+        bag.close()
+    wall = time.perf_counter() - wall0
+    seconds = batches * batch_size / sim.sample_rate
+    return {'samples': batches * batch_size, 'batches': batches, 'seconds': seconds,
+            'wall_s': wall, 'realtime_factor': seconds / wall if wall > 0 else math.inf}
+
+
+@dataclass
+class BagAnalysis:
+    """Result of :func:`analyze_bag`."""
+
+    path: str
+    sample_rate: float
+    shaft_hz: float | None
+    geometry: Any
+    windows: list = field(default_factory=list)
+    levels: dict = field(default_factory=dict)
+    last_trusted: Any = None
+    batches: list = field(default_factory=list)
+    start_ns: int = 0
+    events: list = field(default_factory=list)
+
+    def samples(self, start_ns: int | None = None, end_ns: int | None = None) -> np.ndarray:
+        """Analysed channel of the batches stamped in [start_ns, end_ns) (all by default)."""
+        parts = [x for st, x in self.batches if (start_ns is None or st >= start_ns)
+                 and (end_ns is None or st < end_ns)]
+        return np.concatenate(parts) if parts else np.zeros(0)
+
+    def verdict(self) -> str:
+        """Outer/inner/ball/cage (highest final alarm), healthy, or unknown."""
+        if not self.windows or self.last_trusted is None:
+            return 'unknown'
+        raised = [m for m, lv in self.levels.items() if lv > 0]
+        if not raised:
+            return 'healthy'
+        dets = self.last_trusted.detections
+
+        def key(m):
+            snr = dets[m].snr_db if m in dets else -math.inf
+            return (self.levels[m], snr if math.isfinite(snr) else -math.inf)
+        return max(raised, key=key)
+
+    def to_json(self) -> dict:
+        """Return the documented JSON object of ``bearing-sim analyze --json``."""
+        from .dsp.detection import LEVEL_NAMES
+        from .dsp.frequencies import MODES, fault_lines
+
+        def num(v):
+            return None if v is None or not math.isfinite(v) else round(float(v), 3)
+
+        dets = self.last_trusted.detections if self.last_trusted is not None else {}
+        lines = fault_lines(self.geometry, self.shaft_hz) if self.shaft_hz else {}
+        modes = {}
+        for m in MODES:
+            det = dets.get(m)
+            expected = det.expected_hz if det else (lines[m].fundamental_hz if m in lines
+                                                   else None)
+            modes[m] = {'level': LEVEL_NAMES[self.levels.get(m, 0)],
+                        'expected_hz': num(expected),
+                        'peak_hz': num(det.peak_hz) if det else None,
+                        'snr_db': num(det.snr_db) if det else None}
+        return {'verdict': self.verdict(), 'modes': modes, 'shaft_hz': num(self.shaft_hz),
+                'windows': len(self.windows)}
+
+
+def _topic(reader, suffix: str) -> str | None:
+    names = sorted(n for n in reader.topics if n == '/' + suffix or n.endswith('/' + suffix))
+    return names[0] if names else None
+
+
+def analyze_bag(path: str, progress: Callable[[float], None] | None = None) -> BagAnalysis:
+    """Run the envelope analyzer over the bag's ``vibration/accel`` stream.
+
+    Shaft speed from ``vibration/shaft_speed`` (latest message at or before each batch),
+    sample rate from the metadata (``bearing_sim.geometry``/``parameters`` ``sample_rate``) or
+    from the batch stamps, bearing geometry from the metadata when present.
+    """
+    from rosbags.typesys import Stores, get_typestore
+
+    from .bag.errors import BagError
+    from .bag.layout import LayoutError, decode_points, stamp_ns
+    from .bag.reader import BagReader
+    from .dsp.config import AnalyzerConfig
+    from .dsp.frequencies import BEARING_KEYS, geometry_from_params
+    from .dsp.streaming import StreamingAnalyzer
+    from .model.params import ParameterError
+
+    if not os.path.exists(path):
+        raise OfflineError(f'{path}: no such file or directory')
+    try:
+        reader = BagReader(path)
+    except (BagError, ValueError, OSError) as err:
+        raise OfflineError(f'{path}: not a readable bag: {err}') from None
+    accel_topic = _topic(reader, 'vibration/accel')
+    if accel_topic is None:
+        raise OfflineError(f'{path}: the bag has no vibration/accel topic '
+                           f'(topics: {", ".join(sorted(reader.topics)) or "none"})')
+    speed_topic = _topic(reader, 'vibration/shaft_speed')
+    meta = {**runinfo.decoded(reader.metadata_record(runinfo.PARAMETERS)),
+            **runinfo.decoded(reader.metadata_record(runinfo.GEOMETRY))}
+    bearing = {k: meta[k] for k in BEARING_KEYS if k in meta}
+    rate = meta.get('sample_rate')
+    store = get_typestore(Stores.ROS2_JAZZY)
+    wanted = [accel_topic] + ([speed_topic] if speed_topic else [])
+    total = max(1, reader.topics[accel_topic].message_count)
+    analyzer = None
+    result = BagAnalysis(path=path, sample_rate=float(rate or 0), shaft_hz=None,
+                         geometry=geometry_from_params(bearing))
+    shaft_hz = None
+    pending = []      # batches before the sample rate is known from the stamps
+    done = 0
+    try:
+        for msg in reader.messages(wanted):
+            if msg.topic == speed_topic:
+                rad_s = float(store.deserialize_cdr(msg.data, msg.type).data)
+                shaft_hz = rad_s / (2 * math.pi) if rad_s > 0 else None
+                continue
+            cloud = store.deserialize_cdr(msg.data, msg.type)
+            points = decode_points(cloud)
+            stamp = stamp_ns(cloud.header.stamp)
+            if not rate:
+                pending.append((points, stamp, shaft_hz))
+                if len(pending) < 2:
+                    continue
+                dt = pending[1][1] - pending[0][1]
+                if dt <= 0:
+                    raise OfflineError(f'{path}: accel stamps do not increase; no sample rate '
+                                       'in the metadata either')
+                rate = int(round(len(pending[0][0]) * 1e9 / dt))
+                result.sample_rate = float(rate)
+            if analyzer is None:
+                try:
+                    config = AnalyzerConfig.from_params({**bearing, 'sample_rate': int(rate)})
+                except ParameterError as err:
+                    raise OfflineError(f'{path}: metadata: {err}') from None
+                analyzer = StreamingAnalyzer(config)
+                result.start_ns = pending[0][1] if pending else stamp
+            batches = pending or [(points, stamp, shaft_hz)]
+            pending = []
+            for pts, st, sh in batches:
+                out = analyzer.push(pts, st, float(rate), sh)
+                result.batches.append((st, pts[:, 1 if config.channel == 'y' else 0]))
+                result.events.extend(out.events)
+                for w in out.windows:
+                    result.windows.append(w)
+                    if w.trusted:
+                        result.last_trusted = w
+                        result.shaft_hz = w.shaft_hz
+                done += 1
+                if progress is not None:
+                    progress(done / total)
+    except BagError as err:
+        raise OfflineError(str(err)) from None
+    except (LayoutError, ValueError, KeyError, AttributeError) as err:
+        raise OfflineError(f'{path}: cannot decode {accel_topic}: {err}') from None
+    if analyzer is not None:
+        result.levels = analyzer.levels
+    if result.shaft_hz is None and shaft_hz is not None:
+        result.shaft_hz = shaft_hz
+    return result
