@@ -71,8 +71,13 @@ class AlarmMonitor(Node):
         if before == msg.level:
             return
         self._levels[msg.name] = msg.level
-        if before is None and msg.level == DiagnosticStatus.STALE:
-            return          # the analyzer's start-up state is not news
+        quiet = (DiagnosticStatus.OK, DiagnosticStatus.STALE, None)
+        if before in quiet and msg.level in quiet and not (
+                before == DiagnosticStatus.OK and msg.level == DiagnosticStatus.STALE):
+            # Start-up (none/STALE -> OK) is not news; a monitored stream going STALE is.
+            self.transitions.append((self.elapsed(), msg.name, LEVELS.get(before, 'none'),
+                                     LEVELS.get(msg.level, '?')))
+            return
         elapsed = self.elapsed()
         values = {kv.key: kv.value for kv in msg.values}
         detail = ', '.join(f'{k} {values[k]}' for k in ('expected_hz', 'peak_hz', 'snr_db')
