@@ -53,7 +53,8 @@ def spectrum_panel(ax, freqs: np.ndarray, amp: np.ndarray, shaft_hz: float | Non
                 if k * f0 <= max_hz:
                     ax.axvline(k * f0, color=MODE_COLOURS[mode], ls='--', lw=0.8, alpha=0.7,
                                label=f'{mode} ({f0:.1f} Hz)' if k == 1 else None)
-        ax.legend(loc='upper right', fontsize=8)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(loc='upper right', fontsize=8)
     ax.set(xlabel='frequency [Hz]', ylabel=ylabel, title=title)
 
 

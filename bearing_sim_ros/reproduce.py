@@ -155,8 +155,9 @@ def report(results: dict, seconds: float, pngs: list[str]) -> str:
         f'| BPFO | {PAPER_TABLE2["outer"]} | {PAPER_BPFO_HZ} (Fig. 14) | '
         f'{base_o["expected"]["outer"]:.2f} | {base_o["outer1_hz"]:.2f} |', '',
         f'Cage slip at this point: {base_o["cage_slip"] * 100:.3f} %. The paper\'s healthy '
-        'spectrum shows the shaft line at 28.23 Hz, 3 % below 1750 rpm; ours is the shaft '
-        'speed itself.', '',
+        'spectrum shows the shaft line at 28.23 Hz, 3 % below 1750 rpm. Our shaft runs at '
+        'exactly the set speed; the model has no rotor unbalance, so the healthy spectrum has '
+        'no real line at f_s and the "peak" listed is the largest bin within ±1 % of it.', '',
         '## Trends (amplitude of the line in the spectrum, m/s²)', '',
         '| effect | case | BPFI 1× | BPFI 2× | BPFO 1× | BPFO 2× | cage slip % |',
         '|---|---|---|---|---|---|---|']
