@@ -82,7 +82,12 @@ class ParamSpec:
             if isinstance(value, bool) or not isinstance(value, (int, float)):
                 raise ParameterError(self.name, f'expected a number ({self.range_text()}), '
                                                 f'got {value!r}')
-            value = float(value)
+            try:
+                value = float(value)
+            except OverflowError:   # an int beyond the float range
+                raise ParameterError(self.name, f'an integer of {value.bit_length()} bits is '
+                                                f'out of range: '
+                                                f'{self.range_text()}') from None
             if not math.isfinite(value):
                 raise ParameterError(self.name, f'must be finite ({self.range_text()}), '
                                                 f'got {value!r}')
