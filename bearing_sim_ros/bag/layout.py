@@ -14,6 +14,7 @@ share one decoder.
 
 from __future__ import annotations
 
+import array
 from dataclasses import dataclass
 from typing import Any
 
@@ -63,27 +64,54 @@ def decode_points(msg: Any, names: tuple[str, ...] = ACCEL_FIELDS) -> np.ndarray
         If fields, offsets, types, sizes, endianness or density differ from the layout; the
         message names the first difference, so a node can log it and drop the batch.
     """
+    try:
+        return _decode(msg, names)
+    except LayoutError:
+        raise
+    except (TypeError, ValueError, AttributeError, OverflowError) as err:
+        raise LayoutError(f'not a PointCloud2 of the batch layout: {type(err).__name__}: '
+                          f'{err}') from None
+
+
+def _int(value: Any, what: str) -> int:
+    """Return an exact integer (bool, float and text are refused, not truncated)."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        raise LayoutError(f'{what} is {value!r}, not an integer')
+    return int(value)
+
+
+def _decode(msg: Any, names: tuple[str, ...]) -> np.ndarray:
     fields = list(msg.fields)
-    got = [(f.name, int(f.offset), int(f.datatype), int(f.count)) for f in fields]
+    got = [(f.name, _int(f.offset, 'offset'), _int(f.datatype, 'datatype'),
+            _int(f.count, 'count')) for f in fields]
     want = [(s.name, s.offset, s.datatype, s.count) for s in field_specs(names)]
     if got != want:
         raise LayoutError(f'fields {got} differ from the layout {want} '
                           '(name, offset, datatype FLOAT32=7, count)')
+    if not isinstance(msg.is_bigendian, (bool, np.bool_, int, np.integer)):
+        raise LayoutError(f'is_bigendian is {msg.is_bigendian!r}, not a bool')
     if msg.is_bigendian:
         raise LayoutError('is_bigendian is true; the layout is little-endian')
     step = 4 * len(names)
-    if int(msg.point_step) != step:
+    if _int(msg.point_step, 'point_step') != step:
         raise LayoutError(f'point_step is {msg.point_step}, the layout has {step}')
-    height, width = int(msg.height), int(msg.width)
+    height, width = _int(msg.height, 'height'), _int(msg.width, 'width')
     if height != 1:
         raise LayoutError(f'height is {height}, the layout has height 1 (one row of samples)')
-    if int(msg.row_step) != width * step:
+    if width < 0:
+        raise LayoutError(f'width is {width}, must be >= 0')
+    if _int(msg.row_step, 'row_step') != width * step:
         raise LayoutError(f'row_step is {msg.row_step}, expected width*point_step = '
                           f'{width * step}')
     data = msg.data
-    buf = data if isinstance(data, (bytes, bytearray, memoryview)) else bytes(data)
-    if isinstance(data, np.ndarray):
+    if isinstance(data, (np.ndarray, array.array)):   # rosbags, rclpy
         buf = data.tobytes()
+    elif isinstance(data, (bytes, bytearray, memoryview)):
+        buf = data
+    elif isinstance(data, (list, tuple)):
+        buf = bytes(data)   # ValueError for items outside 0..255
+    else:
+        raise LayoutError(f'data is a {type(data).__name__}, not bytes')
     if len(buf) != width * step:
         raise LayoutError(f'data holds {len(buf)} bytes, expected width*point_step = '
                           f'{width * step}')
