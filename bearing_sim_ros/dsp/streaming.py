@@ -337,9 +337,19 @@ class StreamingAnalyzer:
             raise ValueError(f'samples: expected shape (N,), (N, 1) or (N, 2), got {arr.shape}')
         if x.size == 0:
             raise ValueError('samples: the batch is empty (N = 0)')
+        if x.dtype.kind not in 'biuf':
+            raise ValueError(f'samples: expected real numbers, got dtype {x.dtype}')
         x = x.astype(float)
-        if not np.all(np.isfinite(x)):
-            raise ValueError('samples: the batch holds NaN or infinite values')
+        finite = np.isfinite(x)
+        if not np.all(finite):
+            bad = np.flatnonzero(~finite)
+            raise ValueError(f'samples: the batch holds {bad.size} NaN or infinite values '
+                             f'(first at index {bad[0]}); batch rejected, window untouched')
+        peak = float(np.max(np.abs(x)))
+        if peak > MAX_ABS_SAMPLE:
+            raise ValueError(f'samples: |value| {peak:g} exceeds {MAX_ABS_SAMPLE:g} m/s^2 '
+                             '(not an acceleration; its squared envelope would overflow); '
+                             'batch rejected, window untouched')
         return x
 
     def push(self, samples: np.ndarray, stamp_ns: int, sample_rate: float,
@@ -363,13 +373,16 @@ class StreamingAnalyzer:
             On a bad batch (shape, NaN, rate); the analyzer's state is left untouched.
         """
         x = self._select(samples)
+        if isinstance(stamp_ns, (bool, np.bool_)) or not isinstance(stamp_ns, (int, np.integer)):
+            raise ValueError(f'stamp_ns: must be an integer number of ns, got {stamp_ns!r}')
         if not (isinstance(sample_rate, (int, float)) and math.isfinite(sample_rate)
                 and sample_rate > 0):
             raise ValueError(f'sample_rate: must be a finite number > 0 Hz, got {sample_rate!r}')
         if self.config.band_mode == 'fixed' and self.config.band[1] > 0.5 * sample_rate:
             raise ValueError(f'band.high_hz: {self.config.band[1]:g} Hz is above fs/2 = '
                              f'{0.5 * sample_rate:g} Hz of this stream')
-        if shaft_hz is not None and not (math.isfinite(shaft_hz) and shaft_hz > 0):
+        if shaft_hz is not None and not (isinstance(shaft_hz, (int, float, np.floating))
+                                         and math.isfinite(shaft_hz) and shaft_hz > 0):
             shaft_hz = None
         stamp_ns = int(stamp_ns)
         out = PushResult()
@@ -436,6 +449,9 @@ class StreamingAnalyzer:
 
 
 CHANNEL_INDEX = {'x': 0, 'y': 1}
+MAX_ABS_SAMPLE = 1e30
+"""Largest accepted |sample|, m/s^2: far above any sensor (float32 reaches 3.4e38), low
+enough that the squared envelope of a window cannot overflow to inf and poison the spectrum."""
 
 
 def analyse_record(x: np.ndarray, fs: float, shaft_hz: float | None,
