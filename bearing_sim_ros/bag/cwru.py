@@ -158,6 +158,9 @@ def _load(path: Path) -> dict[str, Any]:
     except (MatReadError, ValueError, TypeError, OSError, NotImplementedError) as err:
         raise CwruError(f'{path} is not a readable MATLAB .mat file (v4-v7.2): {err}') \
             from None
+    except Exception as err:  # noqa: BLE001 - damaged files raise zlib.error, IndexError ...
+        raise CwruError(f'{path} is not a readable MATLAB .mat file (v4-v7.2): {err}') \
+            from None
     return {k: v for k, v in data.items() if not k.startswith('__')}
 
 
