@@ -172,8 +172,17 @@ def analyze_bag(path: str, progress: Callable[[float], None] | None = None) -> B
         raise OfflineError(f'{path}: the bag has no vibration/accel topic '
                            f'(topics: {", ".join(sorted(reader.topics)) or "none"})')
     speed_topic = _topic(reader, 'vibration/shaft_speed')
-    meta = {**runinfo.decoded(reader.metadata_record(runinfo.PARAMETERS)),
-            **runinfo.decoded(reader.metadata_record(runinfo.GEOMETRY))}
+    params = runinfo.decoded(reader.metadata_record(runinfo.PARAMETERS))
+    geometry = runinfo.decoded(reader.metadata_record(runinfo.GEOMETRY))
+    # MCAP metadata records carry no CRC: a damaged byte there would silently move every fault
+    # line (a pitch diameter of 0.03104 instead of 0.03904 puts 2 x BSF on BPFO). A recording
+    # holds both records, written from the same read-only values, so they must agree.
+    for key in sorted(set(params) & set(geometry)):
+        if params[key] != geometry[key]:
+            raise OfflineError(f'{path}: the metadata records {runinfo.PARAMETERS} and '
+                               f'{runinfo.GEOMETRY} disagree on {key} ({params[key]!r} vs '
+                               f'{geometry[key]!r}): the bag is damaged; not analysed')
+    meta = {**params, **geometry}
     bearing = {k: meta[k] for k in BEARING_KEYS if k in meta}
     rate = meta.get('sample_rate')
     store = get_typestore(Stores.ROS2_JAZZY)
