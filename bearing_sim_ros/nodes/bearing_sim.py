@@ -142,6 +142,10 @@ class BearingSimNode(Node):
 
     def _run(self) -> None:
         """Produce batch k when wall time reaches the end of its last sample (scaled)."""
+        # Sample 0's stamp and the pacing origin are taken together: stamps are then the ROS
+        # time at which each sample is due (start-up work between __init__ and here, tens to
+        # hundreds of ms on a busy host, would otherwise put every stamp that much early).
+        self._start_stamp_ns = self.get_clock().now().nanoseconds
         self._wall_origin = time.monotonic()
         while not self._stop.is_set():
             self._apply_pending()
