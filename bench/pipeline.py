@@ -1,0 +1,188 @@
+# Copyright 2026 The bearing_sim_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The sim -> analyzer -> recorder pipeline of the soak/fleet benches and the fault tests.
+
+Process command lines, a ROS domain of our own (the test suite's lock files, so a bench never
+shares a domain with a test run), RSS sampling, and what a recorded bag says about a stream:
+stamp continuity of ``vibration/accel``, the sim's stream status and the analyzer's input
+status as recorded on ``/diagnostics``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+import fcntl
+import os
+from pathlib import Path
+import struct
+import sys
+import tempfile
+
+import numpy as np
+
+RATE = 12000
+BATCH = 1200
+BATCH_NS = 100_000_000
+
+_domain_lock = None
+
+
+def claim_domain(first: int = 60) -> int:
+    """Hold a ROS_DOMAIN_ID lock (same files as test/conftest.py) and export the domain."""
+    global _domain_lock
+    for k in range(101):
+        domain = 1 + (first - 1 + k) % 101
+        f = open(Path(tempfile.gettempdir()) /  # noqa: SIM115 - held for the process life
+                 f'bearing_sim_ros_test_domain_{domain}.lock', 'w')
+        try:
+            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            f.close()
+            continue
+        _domain_lock = f
+        os.environ['ROS_DOMAIN_ID'] = str(domain)
+        os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+        os.environ.pop('ROS_STATIC_PEERS', None)
+        os.environ.pop('ROS_LOCALHOST_ONLY', None)
+        return domain
+    raise RuntimeError('no free ROS_DOMAIN_ID')
+
+
+def sim_args(ns: str, *params: str) -> list[str]:
+    """Command line of a bearing_sim in namespace ``ns``."""
+    args = [sys.executable, '-m', 'bearing_sim_ros.nodes.bearing_sim', '--ros-args',
+            '-r', f'__ns:={ns}']
+    for p in params:
+        args += ['-p', p]
+    return args
+
+
+def analyzer_args(ns: str, *params: str) -> list[str]:
+    """Command line of an envelope_analyzer in namespace ``ns``."""
+    args = [sys.executable, '-m', 'bearing_sim_ros.nodes.envelope_analyzer', '--ros-args',
+            '-r', f'__ns:={ns}']
+    for p in params:
+        args += ['-p', p]
+    return args
+
+
+def recorder_args(ns: str, out: os.PathLike | str, *params: str,
+                  topics: str | None = None) -> list[str]:
+    """Command line of a recorder in namespace ``ns`` writing the bag ``out``."""
+    args = [sys.executable, '-m', 'bearing_sim_ros.nodes.recorder', '--ros-args',
+            '-r', f'__ns:={ns}', '-p', f'output:={out}', '-p', 'discovery_period:=0.2']
+    if topics:
+        args += ['-p', f'topics:={topics}']
+    for p in params:
+        args += ['-p', p]
+    return args
+
+
+def rss_mb(pid: int) -> float:
+    """Resident set size of a process, MB (nan if it is gone)."""
+    try:
+        with open(f'/proc/{pid}/status') as fh:
+            for line in fh:
+                if line.startswith('VmRSS:'):
+                    return int(line.split()[1]) / 1024.0
+    except OSError:
+        pass
+    return float('nan')
+
+
+def cdr_stamp_ns(data: bytes) -> int:
+    """``header.stamp`` of a CDR message whose first field is a std_msgs/Header."""
+    sec, nanosec = struct.unpack_from('<iI', data, 4)
+    return sec * 1_000_000_000 + nanosec
+
+
+@dataclass
+class StreamReport:
+    """What a bag says about one namespace's accel stream."""
+
+    batches: int = 0
+    first_stamp_ns: int = 0
+    last_stamp_ns: int = 0
+    steps_ok: int = 0
+    gaps: int = 0                 # step > one batch: samples missing
+    missing_batches: int = 0
+    duplicates: int = 0           # step == 0
+    backwards: int = 0            # step < 0 (out of order / overlap)
+    odd_steps: int = 0            # 0 < step < batch, or step not a whole number of batches
+    first_log_ns: int = 0
+    last_log_ns: int = 0
+    speed_messages: int = 0
+    sim_status: list = field(default_factory=list)       # (stamp_ns, {key: value})
+    analyzer_status: list = field(default_factory=list)  # (stamp_ns, {key: value}, message)
+    alarm_levels: dict = field(default_factory=dict)     # mode status name -> last level
+
+    @property
+    def contiguous(self) -> bool:
+        """Whether no sample is missing, duplicated or out of order in the bag."""
+        return self.gaps == self.duplicates == self.backwards == self.odd_steps == 0
+
+    @property
+    def drift_ms(self) -> float:
+        """(stamp span) - (receive-time span): how far the stamps ran from the wall clock."""
+        return ((self.last_stamp_ns - self.first_stamp_ns)
+                - (self.last_log_ns - self.first_log_ns)) / 1e6
+
+    def schedule_errors(self, start_stamp_ns: int | None = None) -> np.ndarray:
+        """samples_published - rate x (status stamp - stream start), per sim status, samples."""
+        t0 = self.first_stamp_ns if start_stamp_ns is None else start_stamp_ns
+        return np.array([int(v['samples_published']) - (s - t0) * RATE / 1e9
+                         for s, v in self.sim_status], dtype=float)
+
+    def describe(self) -> str:
+        """One paragraph for a bench's output."""
+        return (f'{self.batches} accel batches ({self.batches * BATCH} samples, '
+                f'{(self.last_stamp_ns - self.first_stamp_ns) / 1e9 + 0.1:.1f} s of stamps): '
+                f'{self.gaps} gaps ({self.missing_batches} batches missing), '
+                f'{self.duplicates} duplicates, {self.backwards} out of order, '
+                f'{self.odd_steps} odd steps -> '
+                f'{"CONTIGUOUS" if self.contiguous else "NOT CONTIGUOUS"}')
+
+
+def stream_report(bag: os.PathLike | str, ns: str) -> StreamReport:
+    """Read ``<ns>/vibration/accel`` and ``/diagnostics`` of a bag into a StreamReport."""
+    from diagnostic_msgs.msg import DiagnosticArray
+    from rclpy.serialization import deserialize_message
+
+    from bearing_sim_ros.bag.reader import BagReader
+
+    accel, speed = f'{ns}/vibration/accel', f'{ns}/vibration/shaft_speed'
+    rep = StreamReport()
+    stamps, logs = [], []
+    for m in BagReader(bag).messages([accel, speed, '/diagnostics']):
+        if m.topic == accel:
+            stamps.append(cdr_stamp_ns(m.data))
+            logs.append(m.log_time)
+        elif m.topic == speed:
+            rep.speed_messages += 1
+        else:
+            arr = deserialize_message(m.data, DiagnosticArray)
+            t = arr.header.stamp.sec * 1_000_000_000 + arr.header.stamp.nanosec
+            for st in arr.status:
+                values = {kv.key: kv.value for kv in st.values}
+                if st.name == f'{ns}/bearing_sim: stream':
+                    rep.sim_status.append((t, values))
+                elif st.name == f'{ns}/envelope_analyzer: input':
+                    rep.analyzer_status.append((t, values, st.message))
+                elif st.name.startswith(f'{ns}/envelope_analyzer: '):
+                    rep.alarm_levels[st.name] = st.level
+    if not stamps:
+        return rep
+    s = np.array(stamps, dtype=np.int64)
+    steps = np.diff(s)
+    rep.batches = len(s)
+    rep.first_stamp_ns, rep.last_stamp_ns = int(s[0]), int(s[-1])
+    rep.first_log_ns, rep.last_log_ns = int(logs[0]), int(logs[-1])
+    rep.steps_ok = int(np.sum(steps == BATCH_NS))
+    rep.duplicates = int(np.sum(steps == 0))
+    rep.backwards = int(np.sum(steps < 0))
+    big = steps[steps > BATCH_NS]
+    whole = big % BATCH_NS == 0
+    rep.gaps = int(np.sum(whole))
+    rep.missing_batches = int(np.sum(big[whole] // BATCH_NS - 1))
+    rep.odd_steps = int(np.sum(~whole) + np.sum((steps > 0) & (steps < BATCH_NS)))
+    return rep

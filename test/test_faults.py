@@ -1,0 +1,269 @@
+# Copyright 2026 The bearing_sim_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""Faults in the sim -> analyzer -> recorder pipeline, each process a real one on DDS.
+
+(a) analyzer SIGKILLed and restarted: the sim's stream goes on contiguous, the new analyzer
+    reaches the same alarm; (b) recorder SIGKILLed and restarted into a new bag: the old bag is
+    recovered, the new one is complete and contiguous from its first message, the sim keeps
+    its schedule; (c) sim SIGSTOPped ~2 s and resumed: it catches up without dropping or
+    repeating a sample, so the analyzer sees a burst of contiguous batches, no gap, no reset,
+    no splice; (d) a subscriber much slower than the stream (reliable, keep-last 5): the sim's
+    pacing is unaffected, the slow subscriber loses the oldest batches (keep-last), everyone
+    else gets every batch. What each fault does is written up in docs/RELIABILITY.md.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+import signal
+import subprocess
+import sys
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+import numpy as np
+import pytest
+from ros_bag_helpers import wait_for_log
+
+from bearing_sim_ros.bag.errors import BagTruncatedError
+from bearing_sim_ros.bag.reader import BagReader
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / 'bench'))
+import pipeline  # noqa: E402
+
+pytestmark = pytest.mark.ros
+
+NS = '/faults/pump1'
+BATCH = pipeline.BATCH
+BATCH_NS = pipeline.BATCH_NS
+SLACK = 5 * BATCH     # schedule tolerance: several batches (host stalls of ~200 ms happen)
+
+
+class Watch:
+    """Our view of the pipeline: every accel stamp, the sim's and the analyzer's statuses."""
+
+    def __init__(self, ros, ns: str = NS):
+        from rclpy.qos import QoSProfile, ReliabilityPolicy
+        from sensor_msgs.msg import PointCloud2
+
+        self.ros, self.ns = ros, ns
+        self.node = ros.node('watch')
+        self.stamps: list[int] = []
+        self.sim: list[dict] = []          # sim stream status values, in arrival order
+        self.inputs: list[tuple] = []      # (level, message, values) of the analyzer's input
+        self.modes: list[tuple] = []       # (name, level) of the analyzer's mode statuses
+        qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+        self.node.create_subscription(PointCloud2, f'{ns}/vibration/accel', self._on_accel, qos)
+        self.node.create_subscription(DiagnosticArray, '/diagnostics', self._on_diag, 100)
+
+    def _on_accel(self, msg):
+        self.stamps.append(msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec)
+
+    def _on_diag(self, msg):
+        for st in msg.status:
+            values = {kv.key: kv.value for kv in st.values}
+            if st.name == f'{self.ns}/bearing_sim: stream':
+                self.sim.append(values)
+            elif st.name == f'{self.ns}/envelope_analyzer: input':
+                self.inputs.append((st.level, st.message, values))
+            elif st.name.startswith(f'{self.ns}/envelope_analyzer: '):
+                self.modes.append((st.name.split(': ', 1)[1], st.level))
+
+    def spin_until(self, predicate, timeout: float, what: str, processes=None) -> None:
+        ok = self.ros.spin_until(predicate, timeout)
+        logs = '' if processes is None else '\n'.join(
+            processes.output(log)[-2000:] for _, log in processes.procs)
+        assert ok, f'timed out waiting for {what}\n{logs}'
+
+    def batches(self, n: int, timeout: float = 30.0) -> None:
+        """Spin until ``n`` more batches arrived."""
+        target = len(self.stamps) + n
+        self.spin_until(lambda: len(self.stamps) >= target, timeout, f'{n} batches')
+
+    def outer_error(self, since: int = 0) -> bool:
+        return any(name == 'outer race' and level == DiagnosticStatus.ERROR
+                   for name, level in self.modes[since:])
+
+    def assert_contiguous(self) -> None:
+        steps = np.diff(np.array(self.stamps, dtype=np.int64))
+        assert len(self.stamps) > 1 and np.all(steps == BATCH_NS), \
+            f'stamp steps (ns) {sorted(set(steps.tolist()))}'
+
+    def assert_on_schedule(self) -> None:
+        """Check that the sim never fell behind its schedule by more than a few batches."""
+        assert self.sim, 'no sim stream status received'
+        ahead = [int(v['samples_ahead']) for v in self.sim]
+        assert min(ahead) >= -SLACK, f'sim behind its schedule: samples_ahead {ahead}'
+
+
+def start_sim(processes, *params):
+    return processes.start(pipeline.sim_args(NS, 'defect.location:=outer', *params), 'sim')
+
+
+def start_analyzer(processes):
+    return processes.start(pipeline.analyzer_args(NS), 'analyzer')
+
+
+def start_recorder(processes, out):
+    return processes.start(pipeline.recorder_args(NS, out), 'recorder')
+
+
+def subscribers(watch, topic='vibration/accel') -> int:
+    return watch.node.count_subscribers(f'{NS}/{topic}')
+
+
+def test_analyzer_killed_and_restarted_reaches_the_same_alarm(ros, processes):
+    watch = Watch(ros)
+    sim = start_sim(processes)
+    first = start_analyzer(processes)
+    watch.spin_until(watch.outer_error, 60.0, "the first analyzer's outer-race ERROR",
+                     processes)
+    processes.stop(first, signal.SIGKILL)
+    assert first.returncode == -signal.SIGKILL
+    watch.ros.spin_for(0.5)      # anything the killed one had in flight has arrived
+    n_killed, mark, since = len(watch.stamps), len(watch.inputs), len(watch.modes)
+    second = start_analyzer(processes)
+    watch.spin_until(lambda: watch.outer_error(since), 60.0,
+                     "the restarted analyzer's outer-race ERROR", processes)
+    assert len(watch.stamps) > n_killed + 10
+    watch.assert_contiguous()                 # the sim did not notice the kill
+    watch.assert_on_schedule()
+    levels = dict(watch.modes[since:])
+    assert levels['outer race'] == DiagnosticStatus.ERROR
+    assert all(levels[m] == DiagnosticStatus.OK for m in ('inner race', 'ball', 'cage')), levels
+    new_inputs = [v for _, _, v in watch.inputs[mark:]]
+    assert new_inputs and int(new_inputs[-1]['resets']) == 0
+    assert int(new_inputs[-1]['rejected']) == 0
+    # It started from scratch: its own count, far fewer batches than the stream has had.
+    assert int(new_inputs[0]['batches']) < len(watch.stamps) - n_killed + 5
+    assert sim.poll() is None and second.poll() is None
+
+
+def test_recorder_killed_and_restarted_old_bag_recovers_new_bag_clean(ros, processes,
+                                                                      tmp_path):
+    watch = Watch(ros)
+    sim = start_sim(processes)
+    bag1, bag2 = tmp_path / 'bag1', tmp_path / 'bag2'
+    rec1 = start_recorder(processes, bag1)
+    assert wait_for_log(processes, rec1, f'recording {NS}/vibration/accel', 60.0), \
+        processes.log_of(rec1) + processes.log_of(sim)
+    watch.batches(40)                          # 4 s in bag1; chunks are written every 1 s
+    processes.stop(rec1, signal.SIGKILL)
+    assert rec1.returncode == -signal.SIGKILL
+    rec2 = start_recorder(processes, bag2)
+    # (the killed recorder's subscription stays in the graph until its lease runs out, so
+    # the subscriber count says nothing here; the new recorder's log does)
+    assert wait_for_log(processes, rec2, f'recording {NS}/vibration/accel', 60.0), \
+        processes.log_of(rec2)
+    watch.batches(50)                          # matching a new reader takes a second or two
+    processes.stop(sim, signal.SIGINT)
+    assert processes.stop(rec2, signal.SIGINT) == 0
+
+    watch.assert_contiguous()                  # the sim never stalled or skipped
+    watch.assert_on_schedule()
+    with pytest.raises(BagTruncatedError):
+        BagReader(bag1)
+    cli = subprocess.run([sys.executable, '-m', 'bearing_sim_ros.bag', 'recover', str(bag1)],
+                         capture_output=True, text=True, timeout=60, env=dict(os.environ))
+    assert cli.returncode == 0, cli.stdout + cli.stderr
+    old = pipeline.stream_report(bag1, NS)
+    new = pipeline.stream_report(bag2, NS)
+    assert old.batches >= 20 and old.contiguous, old.describe()
+    assert new.batches >= 10 and new.contiguous, new.describe()
+    # Both bags hold pieces of the one stream we watched, in order, on its batch grid.
+    seen = set(watch.stamps)
+    assert {old.first_stamp_ns, old.last_stamp_ns, new.first_stamp_ns} <= seen
+    assert new.first_stamp_ns > old.last_stamp_ns
+    # What neither bag has: from the last chunk flushed before the kill to the new
+    # recorder's match (docs/RELIABILITY.md quotes this).
+    print(f'recorder restart: {(new.first_stamp_ns - old.last_stamp_ns) // BATCH_NS - 1} '
+          f'batches in neither bag; old bag {old.batches}, new bag {new.batches}')
+    assert (new.first_stamp_ns - old.first_stamp_ns) % BATCH_NS == 0
+    # The new bag's last batch is the sim's last one: nothing lost at the clean stop.
+    assert new.last_stamp_ns == watch.stamps[-1]
+
+
+def test_sim_paused_catches_up_without_gap_reset_or_splice(ros, processes):
+    watch = Watch(ros)
+    sim = start_sim(processes)
+    start_analyzer(processes)
+    watch.spin_until(lambda: watch.outer_error() and len(watch.sim) >= 2, 60.0,
+                     'the outer-race ERROR', processes)
+    overruns_before = int(watch.sim[-1]['overruns'])
+    n_inputs = len(watch.inputs)
+    os.killpg(sim.pid, signal.SIGSTOP)
+    try:
+        watch.ros.spin_for(2.5)
+        n_paused = len(watch.stamps)
+    finally:
+        os.killpg(sim.pid, signal.SIGCONT)
+    # Resumed: it publishes the ~25 batches it owes at once, then is back on schedule.
+    watch.spin_until(lambda: len(watch.sim) >= 1 and int(watch.sim[-1]['samples_ahead']) >= -BATCH
+                     and len(watch.stamps) >= n_paused + 30, 30.0, 'the sim to catch up',
+                     processes)
+    n_sim = len(watch.sim)
+    watch.spin_until(lambda: len(watch.sim) >= n_sim + 2, 10.0, 'two more stream statuses')
+    since = len(watch.modes)
+    watch.batches(10)
+    watch.assert_contiguous()
+    last = watch.sim[-1]
+    assert int(last['overruns']) > overruns_before                 # the pause is counted
+    assert float(last['max_lag_ms']) >= 2000.0                     # ... and measured
+    assert abs(int(last['samples_ahead'])) <= SLACK                # caught up
+    # The analyzer: stale while nothing came (stale_timeout_s = 2 s), then a burst of
+    # contiguous batches: no gap, no reset, no rejected batch, the alarm unchanged.
+    after = watch.inputs[n_inputs:]
+    assert after, 'no analyzer input status after the pause'
+    assert all(int(v['resets']) == 0 and int(v['rejected']) == 0 for _, _, v in after), after
+    assert not any('reset' in m and 'since the last reset' not in m for _, m, _ in after)
+    assert after[-1][0] == DiagnosticStatus.OK
+    assert watch.outer_error(since)
+    assert sim.poll() is None
+
+
+SLOW_SUBSCRIBER = """
+import sys, time
+import rclpy
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import PointCloud2
+rclpy.init()
+node = rclpy.create_node('slow_subscriber')
+def on_accel(msg):
+    print(msg.header.stamp.sec * 1000000000 + msg.header.stamp.nanosec, flush=True)
+    time.sleep(0.5)
+qos = QoSProfile(depth=int(sys.argv[2]), reliability=ReliabilityPolicy.RELIABLE)
+node.create_subscription(PointCloud2, sys.argv[1], on_accel, qos)
+print('subscribed', flush=True)
+rclpy.spin(node)
+"""
+
+
+def test_slow_reliable_subscriber_does_not_stall_the_sim(ros, processes):
+    watch = Watch(ros)
+    sim = start_sim(processes)
+    slow = processes.start_python(['-c', SLOW_SUBSCRIBER, f'{NS}/vibration/accel', '5'],
+                                  name='slow')
+    assert wait_for_log(processes, slow, 'subscribed', 60.0), processes.log_of(slow)
+    watch.spin_until(lambda: subscribers(watch) >= 2 and len(watch.stamps) >= 1, 60.0,
+                     'the sim and the slow subscriber', processes)
+    n0 = len(watch.stamps)
+    watch.batches(100, timeout=60.0)           # 10 s: the slow one takes 2 batches a second
+    n_sim = len(watch.sim)
+    watch.spin_until(lambda: len(watch.sim) >= n_sim + 1, 10.0, 'a stream status')
+    processes.stop(slow, signal.SIGINT)
+    # The sim kept its schedule and every other subscriber got every batch.
+    watch.assert_contiguous()
+    watch.assert_on_schedule()
+    assert abs(int(watch.sim[-1]['samples_ahead'])) <= SLACK
+    assert float(watch.sim[-1]['lag_p99_ms']) < 1000.0
+    # The slow subscriber: in order, never a duplicate, most batches lost (keep-last 5).
+    got = [int(x) for x in processes.log_of(slow).split() if x.isdigit()]
+    window = [s for s in got if s >= watch.stamps[n0]]
+    steps = np.diff(np.array(window, dtype=np.int64))
+    assert len(window) >= 5 and np.all(steps > 0) and np.all(steps % BATCH_NS == 0), steps
+    assert len(window) < 0.5 * (len(watch.stamps) - n0)
+    assert np.max(steps) > BATCH_NS
+    print(f'slow subscriber: {len(window)} of {len(watch.stamps) - n0} batches, stamp steps '
+          f'(batches) {sorted(set((steps // BATCH_NS).tolist()))}; sim lag p99 '
+          f'{watch.sim[-1]["lag_p99_ms"]} ms, samples_ahead {watch.sim[-1]["samples_ahead"]}')
+    assert sim.poll() is None
