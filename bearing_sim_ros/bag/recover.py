@@ -20,8 +20,10 @@ from dataclasses import dataclass, field
 import os
 from pathlib import Path
 import re
+import struct
 import time
 
+from mcap.exceptions import McapError
 from mcap.reader import SeekingReader
 from mcap.records import Channel, Header, Message, Metadata, Schema
 from mcap.writer import CompressionType, Writer
@@ -194,7 +196,11 @@ def _file_topics(path: Path) -> tuple[FileEntry, dict[str, TopicEntry], list]:
     with open(path, 'rb') as fh:
         reader = SeekingReader(fh, record_size_limit=path.stat().st_size)
         summary = reader.get_summary()
-        metadata = [(m.name, dict(m.metadata)) for m in reader.iter_metadata()]
+        try:
+            metadata = [(m.name, dict(m.metadata)) for m in reader.iter_metadata()]
+        except (McapError, ValueError, EOFError, struct.error) as err:
+            raise BagFormatError(f'{path} has a damaged metadata record ({err}); its summary '
+                                 'is intact, so it cannot be rewritten from a scan') from None
     stats = summary.statistics
     entry = FileEntry(path=path.name, start_ns=stats.message_start_time,
                       end_ns=stats.message_end_time, message_count=stats.message_count)
