@@ -1,0 +1,101 @@
+# Copyright 2026 The bearing_sim_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""Damaged bags: BagReader, scan/recover, the replay schedule and ``bearing-sim analyze``.
+
+A valid 2.5 s outer-race bag is damaged by byte flips, truncations, insertions and zeroed
+ranges; every consumer gives a clear error or valid output, and analyze never names a mode
+other than outer (or refuses / says unknown).
+"""
+
+from __future__ import annotations
+
+import shutil
+import signal
+
+from hypothesis import HealthCheck, example, given, settings
+from hypothesis import strategies as st
+import pytest
+
+from bearing_sim_ros.bag.errors import BagError
+from bearing_sim_ros.bag.playback import PlaybackOptions, schedule
+from bearing_sim_ros.bag.reader import BagReader
+from bearing_sim_ros.bag.recover import recover
+from bearing_sim_ros.bag.scan import scan
+from bearing_sim_ros.cli import main
+
+FUZZ = settings(max_examples=10, deadline=None, derandomize=True,
+                suppress_health_check=[HealthCheck.function_scoped_fixture])
+
+
+@pytest.fixture(scope='module')
+def outer_bag(tmp_path_factory):
+    """Return a valid outer-race bag from ``bearing-sim simulate``: dir, file name, bytes."""
+    out = tmp_path_factory.mktemp('src') / 'outer'
+    assert main(['simulate', '--config', 'demo_outer_race.yaml', '--duration', '2.5',
+                 '--out', str(out)]) == 0
+    (mcap,) = out.glob('*.mcap')
+    return out, mcap.name, mcap.read_bytes()
+
+
+class _TimeoutError(Exception):
+    pass
+
+
+def _alarm(*_):
+    raise _TimeoutError('hung')
+
+
+def _damage(raw: bytes, kind: str, pos: int, data: bytes) -> bytes:
+    b = bytearray(raw)
+    pos %= len(b)
+    if kind == 'flip':
+        b[pos] ^= data[0] or 1
+    elif kind == 'truncate':
+        b = b[:pos]
+    elif kind == 'insert':
+        b[pos:pos] = data
+    else:
+        b[pos:pos + 8 * len(data)] = bytes(len(b[pos:pos + 8 * len(data)]))
+    return bytes(b)
+
+
+@FUZZ
+@given(kind=st.sampled_from(['flip', 'truncate', 'insert', 'zero']),
+       pos=st.integers(0, 10**6) | st.integers(0, 6000), data=st.binary(min_size=1, max_size=32))
+@example(kind='flip', pos=2197 + 4, data=b'\x08')   # pitch 0.03904 -> 0.03104 in the geometry
+@example(kind='flip', pos=59, data=b'\x01')   # metadata utf-8: reindex raised UnicodeDecodeError
+def test_damaged_bag_gives_a_clear_error_or_valid_output(outer_bag, tmp_path_factory, capsys,
+                                                        kind, pos, data):
+    src, name, raw = outer_bag
+    bag = tmp_path_factory.mktemp('bag') / 'outer'
+    shutil.copytree(src, bag)
+    (bag / name).write_bytes(_damage(raw, kind, pos, data))
+    old = signal.signal(signal.SIGALRM, _alarm)
+    signal.alarm(60)
+    try:
+        report = scan(bag / name)
+        assert report.describe()
+        try:
+            reader = BagReader(bag)
+            sent = sum(1 for _ in schedule(reader, PlaybackOptions(as_fast_as_possible=True)))
+            assert sent <= reader.message_count
+        except BagError as err:
+            assert str(err)
+        capsys.readouterr()
+        status = main(['analyze', str(bag), '--json'])
+        out, err = capsys.readouterr()
+        assert status in (0, 2)
+        if status == 2:
+            assert err.startswith('bearing-sim: error:') and err.count('\n') == 1, err
+        else:
+            import json
+            verdict = json.loads(out)['verdict']
+            assert verdict in ('outer', 'unknown'), out
+        try:
+            recover(bag)
+            BagReader(bag)    # a recovered bag opens
+        except BagError as err:
+            assert str(err)
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, old)
