@@ -79,7 +79,8 @@ class EnvelopeAnalyzer(Node):
         self._spectrum_pub = self.create_publisher(PointCloud2, 'vibration/envelope_spectrum', 10)
         self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self._alarm_pub = self.create_publisher(DiagnosticStatus, 'vibration/alarms', latched)
-        self.create_subscription(PointCloud2, 'vibration/accel', self._on_accel, 50)
+        # Depth 100 = the sim's 10 s of history: a 10 s outage is repaired, not a gap.
+        self.create_subscription(PointCloud2, 'vibration/accel', self._on_accel, 100)
         self.create_subscription(Float64, 'vibration/shaft_speed', self._on_speed, 10)
         self.create_timer(0.5, self._on_timer)
         self._publish_alarms(changed=())
