@@ -61,7 +61,12 @@ def main() -> None:
     parser.add_argument('--minutes', type=float, default=10.0)
     parser.add_argument('--out', help='work directory (kept); default: a temporary one')
     parser.add_argument('--defect', default='outer')
+    parser.add_argument('--analyze-only', action='store_true',
+                        help='only read the bag and logs already in --out')
     args = parser.parse_args()
+    if args.analyze_only:
+        analyze(args.out, {})
+        return
     domain = pipeline.claim_domain(70)
     work = args.out or tempfile.mkdtemp(prefix='bearing_sim_soak_')
     os.makedirs(work, exist_ok=True)
@@ -85,7 +90,7 @@ def main() -> None:
     rss = {k: [] for k in procs}
     t_start = time.monotonic()
     end = t_start + args.minutes * 60.0
-    next_sample = t_start
+    next_sample = t_start + 10.0     # (at t = 0 the sim has not even exec'd its interpreter)
     try:
         while time.monotonic() < end:
             if time.monotonic() >= next_sample:
@@ -104,13 +109,27 @@ def main() -> None:
             fh.close()
     print(f'ran {wall:.0f} s wall; exit codes {codes}')
 
+    analyze(work, rss)
+
+
+def analyze(work: str, rss: dict) -> None:
+    """Read the bag and the sim's log in ``work`` and print the soak's figures."""
+    bag = os.path.join(work, 'bag')
     rep = pipeline.stream_report(bag, NS)
     print('bag: ' + rep.describe())
     print(f'shaft_speed messages {rep.speed_messages} (accel {rep.batches})')
     sim_log = open(os.path.join(work, 'sim.log'), errors='replace').read()
     final = [ln for ln in sim_log.splitlines() if 'stopped after' in ln]
     print(f'sim: {final[-1].strip() if final else "no final line"}')
-    start_stamp = rep.first_stamp_ns
+    published = [int(ln.split('stopped after ')[1].split()[0]) for ln in sim_log.splitlines()
+                 if 'stopped after' in ln]
+    # Sample 0 is (published - bag samples) before the bag's first sample: the batches the sim
+    # published before the recorder matched (the bag ends with the sim's last batch: the sim is
+    # stopped first).
+    missed = (published[-1] - rep.batches * pipeline.BATCH) if published else 0
+    start_stamp = rep.first_stamp_ns - missed * 1_000_000_000 // pipeline.RATE
+    print(f'bag starts {missed // pipeline.BATCH} batches after the first one the sim published '
+          '(before the recorder matched)')
     if rep.sim_status:
         last = rep.sim_status[-1][1]
         err = rep.schedule_errors(start_stamp)
@@ -121,7 +140,7 @@ def main() -> None:
         p99s = [float(v['lag_p99_ms']) for _, v in rep.sim_status]
         print(f'  lag p99 over the run (10 s windows): median {np.median(p99s):.1f} ms, '
               f'max {max(p99s):.1f} ms')
-        print(f'  schedule identity samples_published - rate x (status stamp - first stamp): '
+        print('  schedule identity samples_published - rate x (status stamp - stamp of sample 0): '
               f'min {err.min():+.0f}, median {np.median(err):+.0f}, max {err.max():+.0f} '
               f'samples (one batch = {pipeline.BATCH})')
         bag_samples = rep.batches * pipeline.BATCH
@@ -139,10 +158,18 @@ def main() -> None:
                                     b'\x03': 'STALE'}.get(v, v)
               for k, v in rep.alarm_levels.items()}
     print(f'analyzer final mode levels: {levels}')
+    if rss:
+        with open(os.path.join(work, 'rss.csv'), 'w') as fh:
+            fh.write('t_s,' + ','.join(rss) + '\n')
+            for i in range(min(len(v) for v in rss.values())):
+                fh.write(f'{10 * (i + 1)},' + ','.join(f'{rss[k][i]:.1f}' for k in rss) + '\n')
     for k, series in rss.items():
         a = np.array(series)
-        print(f'RSS {k}: first {a[0]:.1f} MB, last {a[-1]:.1f} MB, max {np.nanmax(a):.1f} MB '
-              f'({len(a)} samples, every 10 s)')
+        if not len(a):
+            continue
+        per_min = ' '.join(f'{x:.1f}' for x in a[5::6])
+        print(f'RSS {k}: first (10 s) {a[0]:.1f} MB, last {a[-1]:.1f} MB, max {np.nanmax(a):.1f}'
+              f' MB ({len(a)} samples, every 10 s); each minute: {per_min}')
     print(f'load avg at the end: {", ".join(f"{x:.2f}" for x in os.getloadavg())}')
     ok = rep.contiguous and rep.batches > 0
     print('RESULT: zero dropped/duplicated samples' if ok else 'RESULT: samples lost or repeated')

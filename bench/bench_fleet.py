@@ -1,0 +1,169 @@
+# Copyright 2026 The bearing_sim_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""Fleet: N namespaced bearings, each with its own analyzer, one recorder for all, real time.
+
+For N = 1, 2, ... ``--max-n``: N ``bearing_sim`` processes (``/fleet/b<i>``, outer-race
+defect), N ``envelope_analyzer`` processes in the same namespaces and one recorder recording
+``/fleet/`` and ``/diagnostics``. After every sim's stream status has been seen and a 10 s
+settle, ``--seconds`` (20) are measured from each sim's ``/diagnostics`` stream status:
+overruns in the window, lag p99 (last 10 s), backlog (``samples_ahead`` < 0) at the end and
+the worst one seen. Then everything
+is stopped (sims first) and the bag is read: stamp continuity per bearing (drops, repeats);
+the analyzers' input statuses (gaps/resets) come from the same bag.
+
+N keeps real time when every sim has lag p99 below one batch (100 ms) and no backlog beyond
+one batch, and nothing is dropped (bag contiguous, no analyzer reset). Overruns are listed:
+on a VM whose scheduler stalls by itself (see the host baseline, printed first, the same as
+``bench_sim_node.py``'s) an occasional overrun is the host's, not the node's.
+
+    .venv/bin/python bench/bench_fleet.py [--max-n 6] [--seconds 20]
+"""
+
+import argparse
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+
+sys.path.insert(0, os.path.dirname(__file__))
+
+import pipeline  # noqa: E402, I100
+
+DOMAIN = pipeline.claim_domain(75)
+
+from bench_sim_node import cpu_seconds, host_baseline  # noqa: E402
+from machine import describe  # noqa: E402
+
+SETTLE_S = 10.0
+
+
+def stop(proc: subprocess.Popen, timeout: float = 20.0) -> None:
+    """SIGINT a process group, SIGKILL after ``timeout``."""
+    if proc.poll() is None:
+        os.killpg(proc.pid, signal.SIGINT)
+        try:
+            proc.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait(timeout=5)
+
+
+def run(n: int, seconds: float, node, executor, work: str) -> tuple[bool, int]:
+    from diagnostic_msgs.msg import DiagnosticArray
+
+    stats = {}
+
+    def on_diag(msg):
+        for st in msg.status:
+            if st.name.endswith('/bearing_sim: stream'):
+                stats[st.name] = {kv.key: kv.value for kv in st.values}
+
+    sub = node.create_subscription(DiagnosticArray, '/diagnostics', on_diag, 100)
+    bag = os.path.join(work, f'fleet{n}')
+    if os.path.exists(bag):
+        shutil.rmtree(bag)
+
+    def popen(argv):
+        return subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                                start_new_session=True)
+
+    names = [f'/fleet/b{i}' for i in range(n)]
+    rec = popen(pipeline.recorder_args('/fleet', bag, topics="['/fleet/', '/diagnostics']"))
+    analyzers = [popen(pipeline.analyzer_args(ns)) for ns in names]
+    time.sleep(2.0)
+    sims = [popen(pipeline.sim_args(ns, 'defect.location:=outer')) for ns in names]
+    everyone = [rec, *analyzers, *sims]
+    try:
+        deadline = time.monotonic() + 90
+        while len(stats) < n and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.1)
+        settle = time.monotonic() + SETTLE_S
+        while time.monotonic() < settle:
+            executor.spin_once(timeout_sec=0.1)
+        base = {k: int(v['overruns']) for k, v in stats.items()}
+        cpu0 = {p.pid: cpu_seconds(p.pid) for p in everyone}
+        wall0 = time.monotonic()
+        worst_ahead = 0
+        while time.monotonic() < wall0 + seconds:
+            executor.spin_once(timeout_sec=0.05)
+            if stats:
+                worst_ahead = min(worst_ahead, min(int(v['samples_ahead'])
+                                                   for v in stats.values()))
+        wall = time.monotonic() - wall0
+        cpu = {p.pid: (cpu_seconds(p.pid) - cpu0[p.pid]) / wall for p in everyone}
+    finally:
+        for p in sims:
+            stop(p)
+        for p in analyzers:
+            stop(p)
+        stop(rec)
+        node.destroy_subscription(sub)
+    overruns = sum(int(v['overruns']) - base.get(k, 0) for k, v in stats.items())
+    p99 = max(float(v['lag_p99_ms']) for v in stats.values()) if stats else float('nan')
+    lag = max(float(v['max_lag_ms']) for v in stats.values()) if stats else float('nan')
+    reports = {ns: pipeline.stream_report(bag, ns) for ns in names}
+    contiguous = all(r.contiguous and r.batches > 0 for r in reports.values())
+    drops = sum(r.missing_batches + r.duplicates + r.backwards + r.odd_steps
+                for r in reports.values())
+    resets = sum(max((int(v['resets']) + int(v['rejected']) for _, v, _ in r.analyzer_status),
+                     default=0) for r in reports.values())
+    no_status = [ns for ns, r in reports.items() if not r.analyzer_status]
+    final_ahead = min((int(v['samples_ahead']) for v in stats.values()), default=-10**9)
+    ok = (len(stats) == n and p99 < 100.0 and final_ahead >= -pipeline.BATCH and contiguous
+          and resets == 0 and not no_status)
+    cpu_sim = sum(cpu[p.pid] for p in sims) * 100
+    cpu_ana = sum(cpu[p.pid] for p in analyzers) * 100
+    print(f'N={n}: lag p99 {p99:.1f} ms (max over sims), max lag {lag:.1f} ms, {overruns} '
+          f'overruns in {seconds:.0f} s, backlog at the end {max(0, -final_ahead)} samples '
+          f'(worst seen {max(0, -worst_ahead)}); bag '
+          f'{sum(r.batches for r in reports.values())} batches, {drops} dropped/repeated, '
+          f'{"contiguous" if contiguous else "NOT contiguous"}; analyzer gaps/resets/rejects '
+          f'{resets}{"; no analyzer status from " + str(no_status) if no_status else ""}; CPU '
+          f'sims {cpu_sim:.0f} %, analyzers {cpu_ana:.0f} %, recorder {cpu[rec.pid] * 100:.0f} '
+          f'% of one core; load avg {os.getloadavg()[0]:.2f} -> '
+          f'{"real time" if ok else "NOT real time"}', flush=True)
+    return ok, overruns
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--max-n', type=int, default=6)
+    parser.add_argument('--seconds', type=float, default=20.0)
+    parser.add_argument('--baseline-seconds', type=float, default=30.0)
+    parser.add_argument('--keep-going', action='store_true',
+                        help='run every N up to --max-n even after one fails')
+    args = parser.parse_args()
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+
+    print(f'machine: {describe()}; ROS_DOMAIN_ID={DOMAIN}', flush=True)
+    print(host_baseline(args.baseline_seconds), flush=True)
+    rclpy.init()
+    node = rclpy.create_node('bench_fleet')
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    work = tempfile.mkdtemp(prefix='bearing_sim_fleet_')
+    best = best_clean = 0
+    try:
+        for n in range(1, args.max_n + 1):
+            ok, overruns = run(n, args.seconds, node, executor, work)
+            if ok and best == n - 1:
+                best = n
+                if overruns == 0 and best_clean == n - 1:
+                    best_clean = n
+            if not ok and not args.keep_going:
+                break
+    finally:
+        executor.remove_node(node)
+        node.destroy_node()
+        rclpy.shutdown()
+        shutil.rmtree(work, ignore_errors=True)
+    print(f'largest fleet in real time without drops (lag p99 < 1 batch, no backlog): N = '
+          f'{best}; of those, with not a single overrun in the window: N = {best_clean}')
+
+
+if __name__ == '__main__':
+    main()
