@@ -44,9 +44,11 @@ def test_short_soak_bag_is_contiguous_and_the_analyzer_sees_no_gap(processes, tm
     rep = pipeline.stream_report(bag, NS)
     assert rep.batches >= 0.7 * STREAM_S * 10, rep.describe()
     assert rep.contiguous, rep.describe()
-    # Each topic starts when its own subscription matches: shaft_speed may begin a batch or
-    # two after accel (seen in the 10-minute soak too), never later, and both end together.
-    assert rep.batches - 2 <= rep.speed_messages <= rep.batches
+    # Each topic starts when its own subscription matches, and at the stop the last
+    # shaft_speed and the last accel can arrive in either order: the counts of the two topics
+    # differ by at most a batch or two at each end (one run had 151 speed messages for 150
+    # batches), never by more.
+    assert abs(rep.speed_messages - rep.batches) <= 2, rep.describe()
     published = [ln for ln in processes.log_of(sim).splitlines() if 'stopped after' in ln]
     assert published, processes.log_of(sim)
     total = int(published[-1].split('stopped after ')[1].split()[0])
