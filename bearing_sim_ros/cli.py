@@ -280,16 +280,23 @@ def _positive(text: str) -> float:
     return value
 
 
+def _add_scenario_arguments(parser: argparse.ArgumentParser, config_required: bool) -> None:
+    """``--config`` and ``--set``, as read by :func:`scenario`."""
+    default = '' if config_required else f' (default: the packaged {DEMO_SCENARIO} scenario)'
+    parser.add_argument('--config', required=config_required,
+                        help=f'ROS parameter file, a path or a name in the package config/'
+                        f'{default}')
+    parser.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
+                        help='override one parameter, e.g. --set radial_load=800 (repeatable)')
+
+
 def build_parser() -> argparse.ArgumentParser:
     """Build the argument parser of ``bearing-sim``."""
     parser = argparse.ArgumentParser(prog='bearing-sim', description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest='command', required=True)
     run = sub.add_parser('run', help='simulate on ROS 2 in real time, analyse, print alarms',
                          description=cmd_run.__doc__)
-    run.add_argument('--config', help='ROS parameter file (default: the packaged '
-                     f'{DEMO_SCENARIO} scenario)')
-    run.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
-                     help='override one parameter, e.g. --set radial_load=800 (repeatable)')
+    _add_scenario_arguments(run, config_required=False)
     run.add_argument('--duration', type=float, default=None,
                      help='stop after this many seconds (default: until Ctrl-C)')
     run.add_argument('--record', metavar='BAG', help='also record all topics into this bag '
@@ -300,10 +307,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     sim = sub.add_parser('simulate', help='the model without DDS, as fast as it runs, into '
                          'a bag like a live recording', description=cmd_simulate.__doc__)
-    sim.add_argument('--config', required=True, help='ROS parameter file (e.g. '
-                     f'{DEMO_SCENARIO}, looked up in the package config/ too)')
-    sim.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
-                     help='override one parameter (repeatable)')
+    _add_scenario_arguments(sim, config_required=True)
     sim.add_argument('--duration', type=_positive, required=True, help='simulated seconds')
     sim.add_argument('--out', required=True, metavar='BAG', help='bag directory to create')
     sim.set_defaults(func=cmd_simulate)

@@ -22,7 +22,6 @@ on a VM whose scheduler stalls by itself (see the host baseline, printed first, 
 import argparse
 import os
 import shutil
-import signal
 import subprocess
 import sys
 import tempfile
@@ -40,15 +39,6 @@ from machine import describe  # noqa: E402
 SETTLE_S = 10.0
 
 
-def stop(proc: subprocess.Popen, timeout: float = 20.0) -> None:
-    """SIGINT a process group, SIGKILL after ``timeout``."""
-    if proc.poll() is None:
-        os.killpg(proc.pid, signal.SIGINT)
-        try:
-            proc.wait(timeout=timeout)
-        except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait(timeout=5)
 
 
 def run(n: int, seconds: float, node, executor, work: str) -> tuple[bool, int]:
@@ -96,10 +86,10 @@ def run(n: int, seconds: float, node, executor, work: str) -> tuple[bool, int]:
         cpu = {p.pid: (cpu_seconds(p.pid) - cpu0[p.pid]) / wall for p in everyone}
     finally:
         for p in sims:
-            stop(p)
+            pipeline.stop(p)
         for p in analyzers:
-            stop(p)
-        stop(rec)
+            pipeline.stop(p)
+        pipeline.stop(rec)
         node.destroy_subscription(sub)
     overruns = sum(int(v['overruns']) - base.get(k, 0) for k, v in stats.items())
     p99 = max(float(v['lag_p99_ms']) for v in stats.values()) if stats else float('nan')

@@ -19,7 +19,6 @@ Runs on its own ROS domain with localhost discovery.
 
 import argparse
 import os
-import signal
 import subprocess
 import sys
 import time
@@ -30,6 +29,7 @@ os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 
 from machine import describe  # noqa: E402
 import numpy as np  # noqa: E402
+import pipeline  # noqa: E402
 
 TICKS = os.sysconf('SC_CLK_TCK')
 SETTLE_S = 10.0
@@ -66,14 +66,6 @@ def start(ns: str, *params: str) -> subprocess.Popen:
                             start_new_session=True)
 
 
-def stop(proc: subprocess.Popen) -> None:
-    os.killpg(proc.pid, signal.SIGINT)
-    try:
-        proc.wait(timeout=10)
-    except subprocess.TimeoutExpired:
-        os.killpg(proc.pid, signal.SIGKILL)
-
-
 def single(node, executor, seconds: float) -> None:
     from sensor_msgs.msg import PointCloud2
 
@@ -93,7 +85,7 @@ def single(node, executor, seconds: float) -> None:
     dt = np.diff(t)
     jitter = np.abs(dt - 0.1) * 1e3
     rate = 1200 * (len(t) - 1) / (t[-1] - t[0])
-    stop(proc)
+    pipeline.stop(proc, timeout=10)
     print(f'single node, {seconds:.0f} s, outer race: CPU {cpu * 100:.1f} % of one core; '
           f'batch period {np.median(dt) * 1e3:.2f} ms median; '
           f'jitter p50 {np.percentile(jitter, 50):.2f} '
@@ -135,7 +127,7 @@ def fleet(node, executor, seconds: float, max_n: int) -> None:
         p99 = max(float(v['lag_p99_ms']) for v in stats.values()) if stats else float('nan')
         behind = min(int(v['samples_ahead']) for v in stats.values()) if stats else -1
         for p in procs:
-            stop(p)
+            pipeline.stop(p, timeout=10)
         node.destroy_subscription(sub)
         ok = len(stats) == n and behind >= -1200 and p99 < 100.0
         verdict = 'real time' if ok else 'NOT real time'

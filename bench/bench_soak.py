@@ -36,16 +36,6 @@ import pipeline  # noqa: E402
 NS = '/soak/pump1'
 
 
-def stop(proc: subprocess.Popen, timeout: float = 20.0) -> int:
-    """SIGINT a process group, SIGKILL after ``timeout``."""
-    if proc.poll() is None:
-        os.killpg(proc.pid, signal.SIGINT)
-        try:
-            proc.wait(timeout=timeout)
-        except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait(timeout=5)
-    return proc.returncode
 
 
 def _interrupt(signum, frame):
@@ -104,7 +94,7 @@ def main() -> None:
             time.sleep(0.5)
         wall = time.monotonic() - t_start
     finally:
-        codes = {k: stop(procs[k]) for k in ('sim', 'analyzer', 'recorder')}
+        codes = {k: pipeline.stop(procs[k]) for k in ('sim', 'analyzer', 'recorder')}
         for fh in logs.values():
             fh.close()
     print(f'ran {wall:.0f} s wall; exit codes {codes}')

@@ -14,7 +14,9 @@ from dataclasses import dataclass, field
 import fcntl
 import os
 from pathlib import Path
+import signal
 import struct
+import subprocess
 import sys
 import tempfile
 
@@ -76,6 +78,18 @@ def recorder_args(ns: str, out: os.PathLike | str, *params: str,
     for p in params:
         args += ['-p', p]
     return args
+
+
+def stop(proc: subprocess.Popen, timeout: float = 20.0) -> int:
+    """SIGINT a process group, SIGKILL after ``timeout``; return the exit status."""
+    if proc.poll() is None:
+        os.killpg(proc.pid, signal.SIGINT)
+        try:
+            proc.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait(timeout=5)
+    return proc.returncode
 
 
 def rss_mb(pid: int) -> float:
