@@ -150,9 +150,13 @@ def test_sim_and_analyzer_on_two_hosts_survive_a_link_cut(hosts, processes, tmp_
         + processes.log_of(sim))
     time.sleep(3.0)
 
+    # The cut's bounds are taken around the ``ip`` calls so that they hold whatever the calls
+    # take: [cut_ns, restore_ns] covers the outage, [down_ns, up_ns] lies inside it.
     cut_ns = time.time_ns()
     hosts.link('down')
+    down_ns = time.time_ns()
     time.sleep(CUT_S)
+    up_ns = time.time_ns()
     hosts.link('up')
     restore_ns = time.time_ns()
     time.sleep(10.0)                       # repair of the backlog, then a stretch after it
@@ -175,16 +179,17 @@ def test_sim_and_analyzer_on_two_hosts_survive_a_link_cut(hosts, processes, tmp_
     assert len(accel) > 150, f'only {len(accel)} batches recorded'
 
     # 1. The data travels over the veth: nothing arrived while the link was down.
-    arrived_during_cut = np.sum((log_times > cut_ns + 300_000_000)
-                                & (log_times < restore_ns - 300_000_000))
+    arrived_during_cut = np.sum((log_times > down_ns + 300_000_000) & (log_times < up_ns))
     longest_silence = np.max(np.diff(log_times)) / 1e9
     assert arrived_during_cut == 0, f'{arrived_during_cut} batches arrived during the cut'
     assert longest_silence > CUT_S - 1.0, f'longest silence only {longest_silence:.2f} s'
 
     # 2. Reliable keep-last 100 (10 s) repairs a 5 s outage: no gap in stamps or sequence
-    #    numbers, and the batches sent during the cut arrived after the restore.
-    sent_in_cut = (sent > cut_ns) & (sent < restore_ns)
-    late = np.sum(sent_in_cut & (log_times >= restore_ns - 300_000_000))
+    #    numbers, and the batches sent while the link was surely down arrived after the
+    #    restore. (A batch sent between cut_ns and the moment ``ip`` took the link down may
+    #    cross at once: the CI run that taught this saw 51 of 52 late.)
+    sent_in_cut = (sent > down_ns) & (sent < up_ns)
+    late = np.sum(sent_in_cut & (log_times >= up_ns))
     steps = np.diff(stamps)
     assert np.all(steps == BATCH_NS), \
         f'stamp gaps: {[(int(i), int(d)) for i, d in enumerate(steps) if d != BATCH_NS]}'
