@@ -172,11 +172,16 @@ def analyze_bag(path: str, progress: Callable[[float], None] | None = None) -> B
         raise OfflineError(f'{path}: the bag has no vibration/accel topic '
                            f'(topics: {", ".join(sorted(reader.topics)) or "none"})')
     speed_topic = _topic(reader, 'vibration/shaft_speed')
-    params = runinfo.decoded(reader.metadata_record(runinfo.PARAMETERS))
-    geometry = runinfo.decoded(reader.metadata_record(runinfo.GEOMETRY))
     # MCAP metadata records carry no CRC: a damaged byte there would silently move every fault
-    # line (a pitch diameter of 0.03104 instead of 0.03904 puts 2 x BSF on BPFO). A recording
-    # holds both records, written from the same read-only values, so they must agree.
+    # line (a pitch diameter of 0.03104 instead of 0.03904 puts 2 x BSF on BPFO). Our records
+    # carry a digest (bag/seal.py) and the reader refuses a record that does not match it; for
+    # bags without digests, a recording holds both records, written from the same read-only
+    # values, so they must agree.
+    try:
+        params = runinfo.decoded(reader.metadata_record(runinfo.PARAMETERS))
+        geometry = runinfo.decoded(reader.metadata_record(runinfo.GEOMETRY))
+    except BagError as err:
+        raise OfflineError(f'{err} Not analysed: the fault frequencies depend on it.') from None
     for key in sorted(set(params) & set(geometry)):
         if params[key] != geometry[key]:
             raise OfflineError(f'{path}: the metadata records {runinfo.PARAMETERS} and '

@@ -183,6 +183,23 @@ def test_analyze_json_finds_the_cwru_inner_race_defect(cwru_bag):
     assert result['modes']['inner']['level'] in ('WARN', 'ERROR')
 
 
+def test_analyze_refuses_a_bag_whose_geometry_record_is_damaged(cwru_bag, tmp_path):
+    # A CWRU import has only the geometry record, so no second record can contradict a
+    # damaged one: the record's digest must catch it (a 0.03104 m pitch moves every line).
+    import shutil
+    bag = tmp_path / 'damaged'
+    shutil.copytree(cwru_bag, bag)
+    (mcap,) = bag.glob('*.mcap')
+    raw = mcap.read_bytes()
+    assert raw.count(b'0.0390398') == 1                  # the 6205's pitch, 1.537 in
+    mcap.write_bytes(raw.replace(b'0.0390398', b'0.0310398'))
+    out = bearing_sim('analyze', str(bag), '--json')
+    assert out.returncode == 2, out.stdout
+    assert "metadata record 'bearing_sim.geometry'" in out.stderr and 'damaged' in out.stderr
+    assert 'Traceback' not in out.stderr and out.stdout == ''
+    assert len(out.stderr.strip().splitlines()) == 1
+
+
 def test_analyze_plot_writes_a_png(outer_bag, tmp_path):
     png = tmp_path / 'analysis.png'
     out = bearing_sim('analyze', str(outer_bag), '--plot', str(png))

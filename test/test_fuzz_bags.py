@@ -62,7 +62,6 @@ def _damage(raw: bytes, kind: str, pos: int, data: bytes) -> bytes:
 @FUZZ
 @given(kind=st.sampled_from(['flip', 'truncate', 'insert', 'zero']),
        pos=st.integers(0, 10**6) | st.integers(0, 6000), data=st.binary(min_size=1, max_size=32))
-@example(kind='flip', pos=2197 + 4, data=b'\x08')   # pitch 0.03904 -> 0.03104 in the geometry
 @example(kind='flip', pos=59, data=b'\x01')   # metadata utf-8: reindex raised UnicodeDecodeError
 def test_damaged_bag_gives_a_clear_error_or_valid_output(outer_bag, tmp_path_factory, capsys,
                                                         kind, pos, data):
@@ -99,3 +98,26 @@ def test_damaged_bag_gives_a_clear_error_or_valid_output(outer_bag, tmp_path_fac
     finally:
         signal.alarm(0)
         signal.signal(signal.SIGALRM, old)
+
+
+
+@pytest.mark.parametrize('record', ['bearing_sim.parameters', 'bearing_sim.geometry', 'both'])
+def test_a_flipped_pitch_in_the_metadata_is_refused_not_analysed(outer_bag, tmp_path, capsys,
+                                                                record):
+    # 0.03904 -> 0.03104 m puts 2 x BSF on BPFO: a wrong alarm, were it believed. The offset
+    # is searched for (record contents, hence offsets, vary from run to run).
+    src, name, raw = outer_bag
+    bag = tmp_path / 'outer'
+    shutil.copytree(src, bag)
+    damaged = bytearray(raw)
+    for which in (['bearing_sim.parameters', 'bearing_sim.geometry'] if record == 'both'
+                  else [record]):
+        start = raw.index(which.encode())
+        pos = raw.index(b'0.03904', raw.index(b'bearing.pitch_diameter', start)) + 4
+        damaged[pos] ^= 0x08
+    (bag / name).write_bytes(bytes(damaged))
+    capsys.readouterr()
+    assert main(['analyze', str(bag), '--json']) == 2
+    out, err = capsys.readouterr()
+    assert out == '' and err.count('\n') == 1, err
+    assert 'damaged' in err and 'record_sha256' in err, err

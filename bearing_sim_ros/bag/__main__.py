@@ -38,8 +38,10 @@ def _info(args) -> int:
         qos = topic.offered_qos[0] if topic.offered_qos else None
         offered = f'{len(topic.offered_qos)} offered QoS' if qos else 'no QoS recorded'
         print(f'topic:     {topic.name} [{topic.type}] {topic.message_count} msgs, {offered}')
+    damaged = {name for _, name in reader.damaged_metadata}
     for name, data in reader.user_metadata().items():
-        print(f'metadata:  {name}: {len(data)} keys')
+        flag = ' DAMAGED (record_sha256 does not match)' if name in damaged else ''
+        print(f'metadata:  {name}: {len(data)} keys{flag}')
     if args.verbose:
         for file in reader.files:
             print(f'scan:      {file.name}: {scan(file).describe()}')

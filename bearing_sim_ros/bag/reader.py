@@ -26,6 +26,7 @@ from .errors import BagCorruptError, BagFormatError, BagTruncatedError
 from .meta import RECORD_NAME, load_metadata_yaml
 from .qos import QosProfile, parse_profiles
 from .scan import MAGIC, scan
+from .seal import unsealed
 
 
 @dataclass(frozen=True)
@@ -94,6 +95,7 @@ class BagReader:
         self._summaries = []
         self.topics: dict[str, TopicInfo] = {}
         self.metadata: list[tuple[str, dict[str, str]]] = []
+        self.damaged_metadata: list[tuple[str, str]] = []
         self.start_time = 0
         self.end_time = 0
         self.message_count = 0
@@ -193,7 +195,10 @@ class BagReader:
                 reader = SeekingReader(fh, record_size_limit=file.stat().st_size)
                 try:
                     for record in reader.iter_metadata():
-                        self.metadata.append((record.name, dict(record.metadata)))
+                        data, intact = unsealed(record.name, record.metadata)
+                        self.metadata.append((record.name, data))
+                        if intact is False:
+                            self.damaged_metadata.append((file.name, record.name))
                 except (McapError, ValueError, EOFError, struct.error) as err:
                     raise BagCorruptError(f'{file} has a damaged metadata record: {err}') \
                         from None
@@ -210,7 +215,21 @@ class BagReader:
         return self.end_time - self.start_time
 
     def metadata_record(self, name: str) -> dict[str, str] | None:
-        """Return the last MCAP metadata record called ``name`` (later ones supersede)."""
+        """Return the last MCAP metadata record called ``name`` (later ones supersede).
+
+        Raises
+        ------
+        BagCorruptError
+            If a record of that name does not match its ``record_sha256`` (:mod:`.seal`):
+            its values cannot be trusted. The messages stay readable.
+        """
+        damaged = sorted({file for file, record_name in self.damaged_metadata
+                          if record_name == name})
+        if damaged:
+            raise BagCorruptError(
+                f'{self.path}: the metadata record {name!r} in {", ".join(damaged)} is damaged '
+                '(its record_sha256 does not match its contents); its values are not used. '
+                'The messages are still readable.')
         found = None
         for record_name, data in self.metadata:
             if record_name == name:

@@ -32,6 +32,7 @@ from .errors import BagFormatError
 from .meta import RECORD_NAME, FileEntry, TopicEntry, bag_info, dump_info, write_metadata_yaml
 from .qos import parse_profiles
 from .scan import MAGIC, ScanReport, iter_records, scan
+from .seal import sealed
 from .writer import DEFAULT_CHUNK_SIZE, LIBRARY
 
 RECOVERY_RECORD = 'bearing_sim_ros.recovery'
@@ -177,13 +178,13 @@ def rewrite(path: Path, compression: str = 'zstd') -> ScanReport:
                           end_ns=report.end_ns or 0, message_count=report.messages)
         writer.add_metadata(RECORD_NAME, {'serialized_metadata':
                                           dump_info(bag_info([entry], topics))})
-        writer.add_metadata(RECOVERY_RECORD, {
+        writer.add_metadata(RECOVERY_RECORD, sealed(RECOVERY_RECORD, {
             'recovered_at_ns': str(time.time_ns()),
             'original_bytes': str(report.size),
             'readable_bytes': str(report.good_bytes),
             'messages': str(report.messages),
             'stopped_because': str(report.error),
-        })
+        }))
         writer.finish()
         out.flush()
         os.fsync(out.fileno())

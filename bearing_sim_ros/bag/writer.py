@@ -36,6 +36,7 @@ from .errors import BagWriteError
 from .meta import RECORD_NAME, FileEntry, TopicEntry, bag_info, dump_info, write_metadata_yaml
 from .msgdefs import message_definition, normalize_type, type_hash
 from .qos import QosProfile, dump_profiles
+from .seal import sealed
 
 DEFAULT_CHUNK_SIZE = 1024 * 1024
 LIBRARY = f'bearing_sim_ros/{__version__}'
@@ -269,9 +270,15 @@ class BagWriter:
         return {name: t.entry for name, t in self._topics.items()}
 
     def add_metadata(self, name: str, data: Mapping[str, str]) -> None:
-        """Add an MCAP metadata record (string pairs); it is repeated in every split file."""
+        """Add an MCAP metadata record (string pairs); it is repeated in every split file.
+
+        Every record but rosbag2's own gets a ``record_sha256`` key (:mod:`.seal`), so a
+        reader can tell a damaged record from a valid one.
+        """
         self._check_writable()
         record = {str(k): str(v) for k, v in data.items()}
+        if name != RECORD_NAME:
+            record = sealed(name, record)
         self._metadata.append((name, record))
         self._guard(self._mcap.add_metadata, name, record)
 
