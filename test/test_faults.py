@@ -177,9 +177,15 @@ def test_recorder_killed_and_restarted_old_bag_recovers_new_bag_clean(ros, proce
     new = pipeline.stream_report(bag2, NS)
     assert old.batches >= 10 and old.contiguous, old.describe()
     assert new.batches >= 10 and new.contiguous, new.describe()
-    # Both bags hold pieces of the one stream we watched, in order, on its batch grid.
+    # Both bags hold pieces of the one stream we watched, in order, on its batch grid. (The
+    # recorder may match the sim before our subscription does, so its first batches can be
+    # ones we never saw: they must lie before ours on the same grid.)
     seen = set(watch.stamps)
-    assert {old.first_stamp_ns, old.last_stamp_ns, new.first_stamp_ns} <= seen
+    assert {old.last_stamp_ns, new.first_stamp_ns} <= seen
+    assert old.first_stamp_ns in seen or (
+        old.first_stamp_ns < watch.stamps[0]
+        and (watch.stamps[0] - old.first_stamp_ns) % BATCH_NS == 0), \
+        (old.first_stamp_ns, watch.stamps[0])
     assert new.first_stamp_ns > old.last_stamp_ns
     # What neither bag has: from the last chunk flushed before the kill to the new
     # recorder's match (docs/RELIABILITY.md quotes this).
