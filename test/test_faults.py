@@ -9,11 +9,15 @@
     repeating a sample, so the analyzer sees a burst of contiguous batches, no gap, no reset,
     no splice; (d) a subscriber much slower than the stream (reliable, keep-last 5): the sim's
     pacing is unaffected, the slow subscriber loses the oldest batches (keep-last), everyone
-    else gets every batch. What each fault does is written up in docs/RELIABILITY.md.
+    else gets every batch; (e) sim SIGKILLed and restarted with another speed: the analyzer
+    goes STALE, then resets on the new stamp origin and alarms again, the recorder keeps both
+    runs and stores the new sim's parameters. What each fault does is written up in
+    docs/RELIABILITY.md.
 """
 
 from __future__ import annotations
 
+import json
 import os
 from pathlib import Path
 import signal
@@ -26,6 +30,7 @@ import numpy as np
 import pytest
 from ros_bag_helpers import wait_for_log
 
+from bearing_sim_ros.bag import runinfo
 from bearing_sim_ros.bag.errors import BagTruncatedError
 from bearing_sim_ros.bag.reader import BagReader
 from bearing_sim_ros.bag.scan import scan
@@ -280,3 +285,73 @@ def test_slow_reliable_subscriber_does_not_stall_the_sim(ros, processes):
           f'(batches) {sorted(set((steps // BATCH_NS).tolist()))}; sim lag p99 '
           f'{watch.sim[-1]["lag_p99_ms"]} ms, samples_ahead {watch.sim[-1]["samples_ahead"]}')
     assert sim.poll() is None
+
+
+def test_sim_killed_and_restarted_analyzer_resets_recorder_keeps_both_runs(ros, processes,
+                                                                           tmp_path):
+    watch = Watch(ros)
+    bag = tmp_path / 'bag'
+    recorder = start_recorder(processes, bag)
+    assert wait_for_log(processes, recorder, 'recording', 60.0), processes.log_of(recorder)
+    sim = start_sim(processes)
+    start_analyzer(processes)
+    watch.spin_until(watch.outer_error, 60.0, 'the outer-race ERROR', processes)
+    assert wait_for_log(processes, recorder, 'stored', 30.0), processes.log_of(recorder)
+    assert wait_for_log(processes, recorder, f'recording {NS}/vibration/accel', 30.0)
+    watch.batches(20)                           # >= 2 s of the first run in the bag
+    processes.stop(sim, signal.SIGKILL)
+    assert sim.returncode == -signal.SIGKILL
+    watch.ros.spin_for(1.0)      # what was in flight (or queued for us) has arrived
+    n_first, n_inputs = len(watch.stamps), len(watch.inputs)
+    first_last = watch.stamps[-1]
+    # No data: the analyzer says so on its input after stale_timeout_s (2 s).
+    watch.spin_until(lambda: any('no vibration/accel for' in m
+                                 for _, m, _ in watch.inputs[n_inputs:]), 10.0,
+                     'the STALE input status', processes)
+    assert len(watch.stamps) == n_first
+    # The restarted sim (another speed) has a new stamp origin: a gap for the analyzer,
+    # which resets its window instead of splicing two runs together, and alarms again.
+    since, n_stale = len(watch.modes), len(watch.inputs)
+    sim2 = start_sim(processes, 'shaft_speed_rpm:=1500.0')
+    watch.spin_until(lambda: any('reset (gap)' in m for _, m, _ in watch.inputs[n_stale:]),
+                     60.0, "the analyzer's gap report", processes)
+    watch.spin_until(lambda: watch.outer_error(since), 60.0,
+                     'the outer-race ERROR on the restarted stream', processes)
+    # The recorder notices the new instance and stores its parameters again.
+    watch.spin_until(lambda: processes.log_of(recorder).count('stored 41 parameters') >= 2
+                     or recorder.poll() is not None, 30.0,
+                     "the recorder's second parameter record", processes)
+    processes.stop(sim2, signal.SIGINT)
+    watch.ros.spin_for(1.0)
+    assert processes.stop(recorder, signal.SIGINT) == 0
+    assert 'a new instance of /faults/pump1/bearing_sim appeared' in processes.log_of(recorder)
+
+    # The watched stream: two contiguous runs, the second starting after the kill.
+    first, second = watch.stamps[:n_first], watch.stamps[n_first:]
+    assert np.all(np.diff(first) == BATCH_NS) and np.all(np.diff(second) == BATCH_NS)
+    assert second[0] - first_last > 2 * BATCH_NS
+    inputs = [v for _, _, v in watch.inputs[n_stale:]]
+    assert int(inputs[-1]['resets']) >= 1 and int(inputs[-1]['rejected']) == 0
+    # The recorder ran through it: its bag opens as it is and holds both runs, the first up
+    # to its last batch, the second from when the recorder matched the new publisher (a
+    # second or so: the batches before that are volatile, gone for a late reader) to its end.
+    stamps = [pipeline.cdr_stamp_ns(m.data)
+              for m in BagReader(bag).messages([f'{NS}/vibration/accel'])]
+    cut = int(np.searchsorted(stamps, first_last, side='right'))
+    assert stamps[cut - 1] == first_last and cut >= 15, (cut, len(first))
+    unmatched = (stamps[cut] - second[0]) // BATCH_NS
+    assert stamps[cut] in second and 0 <= unmatched <= 50, (stamps[cut], second[0])
+    assert np.all(np.diff(stamps[:cut]) == BATCH_NS), 'first run not contiguous in the bag'
+    assert np.all(np.diff(stamps[cut:]) == BATCH_NS), 'second run not contiguous in the bag'
+    assert stamps[-1] >= second[-1] - 2 * BATCH_NS
+    print(f'sim restart: first run {n_first} batches, second {len(second)}; '
+          f'stamp jump {(second[0] - first_last) / 1e9:.2f} s; analyzer resets '
+          f'{inputs[-1]["resets"]}; bag {len(stamps)} batches, the second run from its '
+          f'batch {unmatched}')
+    # Its metadata tells both runs apart: two parameter records, the last one (which wins)
+    # the restarted sim's.
+    reader = BagReader(bag)
+    speeds = [json.loads(data['shaft_speed_rpm']) for name, data in reader.metadata
+              if name == runinfo.PARAMETERS]
+    assert speeds == [1750.0, 1500.0], speeds
+    assert json.loads(reader.metadata_record(runinfo.PARAMETERS)['shaft_speed_rpm']) == 1500.0

@@ -6,7 +6,8 @@ Subscribes to every topic matching ``topics`` (default: everything under ``vibra
 node's namespace, and ``/diagnostics``), found by periodic discovery, as raw CDR bytes, and
 writes them with :class:`bearing_sim_ros.bag.writer.BagWriter`. The ``bearing_sim`` node's
 parameters are read once it is available and stored as MCAP metadata (see
-:mod:`bearing_sim_ros.bag.runinfo`); live changes are appended as they happen.
+:mod:`bearing_sim_ros.bag.runinfo`); live changes are appended as they happen, and a sim
+restarted under the same name is read and stored again.
 
 Ctrl-C or SIGTERM finishes the bag (last chunk, index, metadata.yaml). After SIGKILL, run
 ``python -m bearing_sim_ros.bag recover <bag>``.
@@ -94,6 +95,7 @@ class Recorder(Node):
         self._sim = AsyncParameterClient(self, self.sim_name)
         self._sim_state = 'waiting'
         self._sim_since = time.monotonic()
+        self._sim_seen: set[bytes] = set()
         self.create_subscription(ParameterEvent, '/parameter_events', self._on_parameter_event,
                                  qos_profile_parameter_events)
         self.create_timer(self.discovery_period, self._discover)
@@ -179,11 +181,29 @@ class Recorder(Node):
 
     # -- the sim node's configuration -------------------------------------------------------
 
+    def _sim_instances(self) -> set[bytes]:
+        """GIDs of the sim node's /parameter_events publishers: one per running instance."""
+        namespace, _, name = self.sim_name.rpartition('/')
+        return {bytes(info.endpoint_gid)
+                for info in self.get_publishers_info_by_topic('/parameter_events')
+                if info.node_name == name and info.node_namespace == (namespace or '/')}
+
     def _query_sim(self) -> None:
         now = time.monotonic()
+        if self._sim_state == 'done':
+            # A sim restarted under the same name (killed, relaunched with other parameters)
+            # is a new participant: a GID we have not seen. Its parameters describe what is
+            # recorded from now on, so they are read and stored again (last one wins).
+            new = self._sim_instances() - self._sim_seen
+            if not new:
+                return
+            self._sim_seen |= new
+            self._sim_state, self._sim_since = 'waiting', now
+            self.get_logger().info(f'a new instance of {self.sim_name} appeared (restarted?): '
+                                   'reading its parameters again')
         if self._sim_state == 'querying' and now - self._sim_since > self.sim_timeout:
             self._sim_state = 'waiting'  # no answer: try again
-        if self._sim_state in ('querying', 'done'):
+        if self._sim_state == 'querying':
             return
         if not self._sim.services_are_ready():
             if self._sim_state == 'waiting' and now - self._sim_since > self.sim_timeout:
@@ -196,6 +216,7 @@ class Recorder(Node):
                 self.get_logger().warning(reason)
             return
         self._sim_state, self._sim_since = 'querying', now
+        self._sim_seen |= self._sim_instances()
         self._sim.list_parameters(callback=self._on_parameter_names)
 
     def _on_parameter_names(self, future) -> None:
@@ -219,6 +240,7 @@ class Recorder(Node):
         self._metadata(runinfo.GEOMETRY, runinfo.geometry_record(params))
         self._metadata(runinfo.SOURCE, runinfo.source_record(self.sim_name, True))
         self._sim_state = 'done'
+        self._sim_seen |= self._sim_instances()
         self.get_logger().info(f'stored {len(params)} parameters of {self.sim_name}')
 
     def _on_parameter_event(self, event: ParameterEvent) -> None:
