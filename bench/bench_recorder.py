@@ -19,7 +19,6 @@ runs. Prints figures only; never fails on time.
 from __future__ import annotations
 
 import argparse
-import fcntl
 import os
 from pathlib import Path
 import signal
@@ -28,18 +27,7 @@ import sys
 import tempfile
 import time
 
-
-def claim_domain() -> tuple[int, object]:
-    """Lock a free ROS_DOMAIN_ID the way test/conftest.py does (shared lock files)."""
-    for domain in range(101, 0, -1):
-        fh = open(Path(tempfile.gettempdir()) / f'bearing_sim_ros_test_domain_{domain}.lock',
-                  'w')
-        try:
-            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
-            return domain, fh
-        except OSError:
-            fh.close()
-    raise RuntimeError('no free ROS_DOMAIN_ID')
+from bearing_sim_ros import domain as ros_domain
 
 
 def publisher(streams: int, seconds: float) -> None:
@@ -155,7 +143,7 @@ def main() -> int:
     if args.publisher:
         publisher(args.publisher, args.seconds)
         return 0
-    domain, lock = claim_domain()
+    domain = ros_domain.claim(101)
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
                RMW_IMPLEMENTATION='rmw_fastrtps_cpp')
     print(f'recorder bench: {os.cpu_count()} cores, load average '
@@ -186,7 +174,6 @@ def main() -> int:
           'matched; dropped: lost by the recorder)')
     print(f'one recorder held {held} streams of 12 kHz (10 x 9.6 kB/s each) without a drop '
           f'at the load average {" ".join(f"{x:.2f}" for x in os.getloadavg())} (end)')
-    lock.close()
     return 0
 
 

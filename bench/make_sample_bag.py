@@ -21,13 +21,13 @@ import subprocess
 import sys
 import time
 
-from bench_recorder import claim_domain
+from bearing_sim_ros import domain as ros_domain
 
 
 def main() -> int:
     out = Path(sys.argv[1]).resolve()
     kill = '--kill' in sys.argv[2:]
-    domain, lock = claim_domain()
+    domain = ros_domain.claim(101)
     import os
     os.environ.update(ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
                       RMW_IMPLEMENTATION='rmw_fastrtps_cpp')
@@ -98,7 +98,6 @@ def main() -> int:
         os.killpg(rec.pid, signal.SIGINT)
         status = rec.wait(timeout=30)
     rclpy.shutdown()
-    lock.close()
     print(out)
     return status
 

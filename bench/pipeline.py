@@ -11,43 +11,26 @@ status as recorded on ``/diagnostics``.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-import fcntl
 import os
-from pathlib import Path
 import signal
 import struct
 import subprocess
 import sys
-import tempfile
 
 import numpy as np
+
+from bearing_sim_ros import domain
 
 RATE = 12000
 BATCH = 1200
 BATCH_NS = 100_000_000
 
-_domain_lock = None
-
 
 def claim_domain(first: int = 60) -> int:
-    """Hold a ROS_DOMAIN_ID lock (same files as test/conftest.py) and export the domain."""
-    global _domain_lock
-    for k in range(101):
-        domain = 1 + (first - 1 + k) % 101
-        f = open(Path(tempfile.gettempdir()) /  # noqa: SIM115 - held for the process life
-                 f'bearing_sim_ros_test_domain_{domain}.lock', 'w')
-        try:
-            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
-            f.close()
-            continue
-        _domain_lock = f
-        os.environ['ROS_DOMAIN_ID'] = str(domain)
-        os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-        os.environ.pop('ROS_STATIC_PEERS', None)
-        os.environ.pop('ROS_LOCALHOST_ONLY', None)
-        return domain
-    raise RuntimeError('no free ROS_DOMAIN_ID')
+    """Claim a free ROS_DOMAIN_ID (:mod:`bearing_sim_ros.domain`) and export it."""
+    claimed = domain.claim(first)
+    domain.isolate(claimed)
+    return claimed
 
 
 def sim_args(ns: str, *params: str) -> list[str]:

@@ -9,7 +9,6 @@ import time, before any test can initialise rclpy or start a ROS process (which 
 
 from __future__ import annotations
 
-import fcntl
 import os
 from pathlib import Path
 import signal
@@ -20,44 +19,20 @@ import time
 
 import pytest
 
+from bearing_sim_ros import domain
+
 REPO_ROOT = Path(__file__).resolve().parent.parent
 DATA_DIR = Path(__file__).resolve().parent / 'data'
 
-# Linux-safe domain IDs are 0..101 (port ranges); 0 is everybody's default, so skip it.
-_DOMAIN_RANGE = range(1, 102)
-_domain_lock_file = None
-
-
-def _claim_domain_id() -> int:
-    """Lock a domain ID for this process's lifetime; the lock dies with the process."""
-    global _domain_lock_file
-    start = os.getpid() % len(_DOMAIN_RANGE)
-    lock_dir = Path(tempfile.gettempdir())
-    for k in range(len(_DOMAIN_RANGE)):
-        domain = _DOMAIN_RANGE[(start + k) % len(_DOMAIN_RANGE)]
-        f = open(lock_dir / f'bearing_sim_ros_test_domain_{domain}.lock', 'w')  # noqa: SIM115
-        try:
-            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
-            f.close()
-            continue
-        _domain_lock_file = f
-        return domain
-    raise RuntimeError('no free ROS_DOMAIN_ID in 1..101 for this test run')
-
-
-ROS_DOMAIN_ID = _claim_domain_id()
+ROS_DOMAIN_ID = domain.claim()
+domain.isolate(ROS_DOMAIN_ID)
 _ROS_HOME = tempfile.mkdtemp(prefix='bearing_sim_ros_test_ros_home_')
 os.environ.update({
-    'ROS_DOMAIN_ID': str(ROS_DOMAIN_ID),
-    'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST',
     'RMW_IMPLEMENTATION': 'rmw_fastrtps_cpp',
     'ROS_HOME': _ROS_HOME,
     'ROS_LOG_DIR': os.path.join(_ROS_HOME, 'log'),
     'PYTHONUNBUFFERED': '1',
 })
-os.environ.pop('ROS_STATIC_PEERS', None)
-os.environ.pop('ROS_LOCALHOST_ONLY', None)
 
 
 def pytest_report_header(config):

@@ -4,9 +4,13 @@
 
 import os
 import random
+import subprocess
+import sys
 
 import conftest
 import pytest
+
+from bearing_sim_ros import domain
 
 pytestmark = pytest.mark.ros
 
@@ -30,9 +34,18 @@ def test_run_has_its_own_domain_and_localhost_discovery():
 
 def test_domain_lock_keeps_a_second_run_off_this_domain():
     import fcntl
-    path = f'/tmp/bearing_sim_ros_test_domain_{conftest.ROS_DOMAIN_ID}.lock'
+    path = domain.lock_path(conftest.ROS_DOMAIN_ID)
     with open(path, 'w') as f, pytest.raises(OSError):
         fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    # Another process (a bench, a second test run) asking for our domain gets another one.
+    code = ('from bearing_sim_ros import domain; '
+            f'print(domain.claim({conftest.ROS_DOMAIN_ID}))')
+    other = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                           timeout=60, check=True)
+    assert 1 <= int(other.stdout) <= 101 and int(other.stdout) != conftest.ROS_DOMAIN_ID
+    # ... and so does this process asking again: a claim is never handed out twice.
+    second = domain.claim(conftest.ROS_DOMAIN_ID)
+    assert second != conftest.ROS_DOMAIN_ID
 
 
 def test_two_processes_talk_over_dds_and_other_domains_hear_nothing(ros, processes):
