@@ -121,3 +121,58 @@ def test_a_flipped_pitch_in_the_metadata_is_refused_not_analysed(outer_bag, tmp_
     out, err = capsys.readouterr()
     assert out == '' and err.count('\n') == 1, err
     assert 'damaged' in err and 'record_sha256' in err, err
+
+
+def _paths(node, prefix=()):
+    """Every key/index path of a YAML tree."""
+    yield prefix
+    if isinstance(node, dict):
+        for key, value in node.items():
+            yield from _paths(value, (*prefix, key))
+    elif isinstance(node, list):
+        for i, value in enumerate(node):
+            yield from _paths(value, (*prefix, i))
+
+
+YAML_VALUES = (st.none() | st.booleans() | st.integers(-2**70, 2**70) | st.floats()
+               | st.text(max_size=12) | st.lists(st.integers(), max_size=3)
+               | st.dictionaries(st.text(max_size=5), st.integers(), max_size=2))
+
+
+@FUZZ
+@given(choice=st.integers(0, 10**6), action=st.sampled_from(['replace', 'delete']),
+       value=YAML_VALUES)
+@example(choice=3, action='replace', value=5)          # relative_file_paths: 5
+@example(choice=0, action='replace', value=[])         # the whole file a list
+@example(choice=229, action='replace', value=None)
+@example(choice=230, action='replace', value=None)
+def test_damaged_metadata_yaml_gives_a_clear_error_or_a_readable_bag(
+        outer_bag, tmp_path_factory, capsys, choice, action, value):
+    import yaml
+    src, _, _ = outer_bag
+    bag = tmp_path_factory.mktemp('yaml') / 'outer'
+    shutil.copytree(src, bag)
+    tree = yaml.safe_load((bag / 'metadata.yaml').read_text())
+    paths = list(_paths(tree))
+    path = paths[choice % len(paths)]
+    if not path:
+        tree = value
+    else:
+        parent = tree
+        for key in path[:-1]:
+            parent = parent[key]
+        if action == 'delete':
+            del parent[path[-1]]
+        else:
+            parent[path[-1]] = value
+    (bag / 'metadata.yaml').write_text(yaml.safe_dump(tree))
+    try:
+        reader = BagReader(bag)
+        assert sum(1 for _ in reader.messages()) == reader.message_count > 0
+        sum(1 for _ in schedule(reader, PlaybackOptions(as_fast_as_possible=True)))
+    except BagError as err:
+        assert 'metadata.yaml' in str(err), err
+    capsys.readouterr()
+    assert main(['analyze', str(bag), '--json']) in (0, 2)
+    _, err = capsys.readouterr()
+    assert 'Traceback' not in err and err.count('\n') <= 1, err

@@ -20,7 +20,7 @@ from typing import Any
 import yaml
 
 from .errors import BagFormatError
-from .qos import QosProfile, parse_profiles, profiles_to_yaml
+from .qos import QosProfile, profiles_to_yaml
 
 VERSION = 9
 """rosbag2 bag format version written by Jazzy."""
@@ -127,6 +127,13 @@ def load_metadata_yaml(directory: Path) -> dict[str, Any]:
                 'topics_with_message_count'):
         if key not in info:
             raise BagFormatError(f'{path} lacks the key {key!r}')
+    files = info['relative_file_paths']
+    if not isinstance(files, list) or not all(isinstance(f, str) and f for f in files):
+        raise BagFormatError(f'{path}: relative_file_paths must be a list of file names, '
+                             f'not {files!r}')
+    if not isinstance(info['topics_with_message_count'], list | None):
+        raise BagFormatError(f'{path}: topics_with_message_count must be a list, not '
+                             f'{info["topics_with_message_count"]!r}')
     storage = info['storage_identifier']
     if storage != 'mcap':
         raise BagFormatError(f'{path}: storage {storage!r} is not supported, only mcap '
@@ -137,19 +144,3 @@ def load_metadata_yaml(directory: Path) -> dict[str, Any]:
             f'({info.get("compression_format")}) is not supported; decompress the files '
             '(e.g. ros2 bag convert) or record with MCAP chunk compression instead')
     return info
-
-
-def topics_from_info(info: Mapping[str, Any]) -> list[TopicEntry]:
-    """TopicEntry list of a metadata mapping (QoS of any format version parsed)."""
-    topics = []
-    for item in info.get('topics_with_message_count') or []:
-        meta = item.get('topic_metadata', {})
-        try:
-            qos = parse_profiles(meta.get('offered_qos_profiles'))
-        except ValueError:
-            qos = []
-        topics.append(TopicEntry(name=meta.get('name', ''), type=meta.get('type', ''),
-                                 offered_qos=qos, type_hash=meta.get('type_description_hash', ''),
-                                 serialization_format=meta.get('serialization_format', 'cdr'),
-                                 message_count=int(item.get('message_count', 0))))
-    return topics
