@@ -53,3 +53,18 @@ def float64_cdr(value: float) -> bytes:
 
 def batch_time(index: int, batch: int = BATCH, rate: int = RATE, t0: int = T0) -> int:
     return sample_time_ns(t0, index * batch, rate)
+
+
+def damage(raw: bytes, kind: str, pos: int, data: bytes) -> bytes:
+    """Flip a byte of ``raw``, truncate it, insert ``data`` or zero a range, at ``pos``."""
+    b = bytearray(raw)
+    pos %= len(b)
+    if kind == 'flip':
+        b[pos] ^= data[0] or 1
+    elif kind == 'truncate':
+        b = b[:pos]
+    elif kind == 'insert':
+        b[pos:pos] = data
+    else:
+        b[pos:pos + 8 * len(data)] = bytes(len(b[pos:pos + 8 * len(data)]))
+    return bytes(b)

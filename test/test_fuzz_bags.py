@@ -12,6 +12,7 @@ from __future__ import annotations
 import shutil
 import signal
 
+from bag_helpers import damage
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 import pytest
@@ -45,20 +46,6 @@ def _alarm(*_):
     raise _TimeoutError('hung')
 
 
-def _damage(raw: bytes, kind: str, pos: int, data: bytes) -> bytes:
-    b = bytearray(raw)
-    pos %= len(b)
-    if kind == 'flip':
-        b[pos] ^= data[0] or 1
-    elif kind == 'truncate':
-        b = b[:pos]
-    elif kind == 'insert':
-        b[pos:pos] = data
-    else:
-        b[pos:pos + 8 * len(data)] = bytes(len(b[pos:pos + 8 * len(data)]))
-    return bytes(b)
-
-
 @FUZZ
 @given(kind=st.sampled_from(['flip', 'truncate', 'insert', 'zero']),
        pos=st.integers(0, 10**6) | st.integers(0, 6000), data=st.binary(min_size=1, max_size=32))
@@ -68,7 +55,7 @@ def test_damaged_bag_gives_a_clear_error_or_valid_output(outer_bag, tmp_path_fac
     src, name, raw = outer_bag
     bag = tmp_path_factory.mktemp('bag') / 'outer'
     shutil.copytree(src, bag)
-    (bag / name).write_bytes(_damage(raw, kind, pos, data))
+    (bag / name).write_bytes(damage(raw, kind, pos, data))
     old = signal.signal(signal.SIGALRM, _alarm)
     signal.alarm(60)
     try:

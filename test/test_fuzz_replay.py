@@ -1,0 +1,80 @@
+# Copyright 2026 The bearing_sim_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The replay node under rclpy on damaged bags: refused with a message, or played in part.
+
+The node is created in the test's own rclpy context (as ``main`` would create it) on a short
+simulated bag damaged by byte flips, truncations, insertions and zeroed ranges. Whatever the
+damage, the node either refuses the bag in its constructor with a BagError/ValueError whose
+message names the file, or publishes at most the bag's messages and stops with a BagError;
+never another exception, never a hang.
+"""
+
+from __future__ import annotations
+
+import signal
+import threading
+
+from bag_helpers import damage
+from hypothesis import HealthCheck, event, given, settings
+from hypothesis import strategies as st
+import pytest
+
+from bearing_sim_ros.bag.errors import BagError
+from bearing_sim_ros.cli import main
+
+pytestmark = pytest.mark.ros
+
+
+@pytest.fixture(scope='module')
+def sim_bag(tmp_path_factory):
+    """Return a 1.5 s outer-race bag from ``bearing-sim simulate``: its .mcap name and bytes."""
+    out = tmp_path_factory.mktemp('src') / 'outer'
+    assert main(['simulate', '--config', 'demo_outer_race.yaml', '--duration', '1.5',
+                 '--out', str(out)]) == 0
+    (mcap,) = out.glob('*.mcap')
+    return mcap.name, mcap.read_bytes()
+
+
+def _hung(*_):
+    raise TimeoutError('the replay node hung on a damaged bag')
+
+
+@settings(max_examples=12, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(kind=st.sampled_from(['flip', 'truncate', 'insert', 'zero']),
+       pos=st.integers(0, 10**6), data=st.binary(min_size=1, max_size=32))
+def test_replay_node_on_a_damaged_bag(ros, sim_bag, tmp_path_factory, kind, pos, data):
+    from rclpy.parameter import Parameter
+
+    from bearing_sim_ros.nodes.replay import Replay
+
+    name, raw = sim_bag
+    path = tmp_path_factory.mktemp('bad') / name       # a bare .mcap file: no metadata.yaml
+    path.write_bytes(damage(raw, kind, pos, data))
+    old = signal.signal(signal.SIGALRM, _hung)
+    signal.alarm(60)
+    try:
+        try:
+            node = Replay(context=ros.context, namespace='/fuzz_replay', parameter_overrides=[
+                Parameter('bag', value=str(path)),
+                Parameter('as_fast_as_possible', value=True)])
+        except (BagError, ValueError) as err:
+            assert str(path) in str(err) or 'nothing to replay' in str(err), err
+            event('refused by the constructor')
+            return
+        ros.add(node)
+        try:
+            node.play(ros.executor, threading.Event())
+            event('played to the end')
+        except BagError as err:
+            assert str(err)
+            event('stopped by a BagError while playing')
+        assert node.sent <= node.reader.message_count
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, old)
+        for n in list(ros.nodes):
+            if n.get_name() == 'replay':
+                ros.executor.remove_node(n)
+                n.destroy_node()
+                ros.nodes.remove(n)
