@@ -206,8 +206,8 @@ def test_sim_and_analyzer_on_two_hosts_survive_a_link_cut(hosts, processes, tmp_
 
     # 3. The analyzer (in B, so its /diagnostics never crossed the cut) reported the outage:
     #    STALE during the cut, OK (receiving) again after the restore. Its subscription keeps
-    #    only 50 batches (5 s): when the repaired backlog is longer than that, the oldest late
-    #    batches are dropped and it reports one window reset for the gap; otherwise none.
+    #    100 batches (10 s) like the sim's writer, so the repaired backlog of a 5 s cut reaches
+    #    it whole: no window reset, every batch analysed.
     inputs = [(t, s) for t, arr in diags for s in arr.status
               if s.name.endswith('envelope_analyzer: input')]
     stale = [t for t, s in inputs
@@ -223,10 +223,12 @@ def test_sim_and_analyzer_on_two_hosts_survive_a_link_cut(hosts, processes, tmp_
           f'{longest_silence:.2f} s; analyzer: {len(stale)} STALE reports, counters {counts}, '
           f'gap reports {gap_reports}')
     assert counts['rejected'] == 0
-    assert counts['resets'] in (0, 1), counts
-    if counts['resets'] == 0:
-        assert not gap_reports
-        assert counts['batches'] >= np.sum(log_times < sim_stop_ns) - 5, counts
-    else:
-        assert gap_reports, 'a window reset that was not reported on the input status'
-        assert counts['batches'] < np.sum(log_times < sim_stop_ns), counts
+    assert counts['resets'] == 0 and not gap_reports, (counts, gap_reports)
+    # Every batch crossed to the analyzer too: between its last input status before the cut
+    # and its last one after the restore, its batch counter grew by what the recorder (on the
+    # same host) received in that span, within the jitter of two receivers.
+    t_before, before = [(t, s) for t, s in inputs if t < cut_ns][-1]
+    t_after = max(t for t, s in inputs if restore_ns + 3_000_000_000 < t < sim_stop_ns)
+    analysed = counts['batches'] - int({kv.key: kv.value for kv in before.values}['batches'])
+    received = int(np.sum((log_times >= t_before) & (log_times < t_after)))
+    assert abs(analysed - received) <= 3, (analysed, received)
