@@ -321,6 +321,8 @@ def test_sim_killed_and_restarted_analyzer_resets_recorder_keeps_both_runs(ros, 
     watch.spin_until(lambda: processes.log_of(recorder).count('stored 41 parameters') >= 2
                      or recorder.poll() is not None, 30.0,
                      "the recorder's second parameter record", processes)
+    watch.spin_until(lambda: len(watch.stamps) >= n_first + 10, 60.0,
+                     'ten batches of the restarted sim', processes)
     processes.stop(sim2, signal.SIGINT)
     watch.ros.spin_for(1.0)
     assert processes.stop(recorder, signal.SIGINT) == 0
@@ -339,15 +341,17 @@ def test_sim_killed_and_restarted_analyzer_resets_recorder_keeps_both_runs(ros, 
               for m in BagReader(bag).messages([f'{NS}/vibration/accel'])]
     cut = int(np.searchsorted(stamps, first_last, side='right'))
     assert stamps[cut - 1] == first_last and cut >= 15, (cut, len(first))
-    unmatched = (stamps[cut] - second[0]) // BATCH_NS
-    assert stamps[cut] in second and 0 <= unmatched <= 50, (stamps[cut], second[0])
+    # (the recorder and we match the new publisher at different moments: whoever is first
+    # sees a few more of its first batches)
+    offset, rest = divmod(stamps[cut] - second[0], BATCH_NS)
+    assert rest == 0 and abs(offset) <= 50, (stamps[cut], second[0])
     assert np.all(np.diff(stamps[:cut]) == BATCH_NS), 'first run not contiguous in the bag'
     assert np.all(np.diff(stamps[cut:]) == BATCH_NS), 'second run not contiguous in the bag'
     assert stamps[-1] >= second[-1] - 2 * BATCH_NS
     print(f'sim restart: first run {n_first} batches, second {len(second)}; '
           f'stamp jump {(second[0] - first_last) / 1e9:.2f} s; analyzer resets '
-          f'{inputs[-1]["resets"]}; bag {len(stamps)} batches, the second run from its '
-          f'batch {unmatched}')
+          f'{inputs[-1]["resets"]}; bag {len(stamps)} batches, its second run starting '
+          f'{offset} batches after ours')
     # Its metadata tells both runs apart: two parameter records, the last one (which wins)
     # the restarted sim's.
     reader = BagReader(bag)
