@@ -93,6 +93,17 @@ class RosHarness:
             self._rclpy.shutdown(context=self.context)
 
 
+@pytest.fixture(scope='session')
+def simulated_outer_bag(tmp_path_factory):
+    """Return a 2.5 s outer-race bag from ``bearing-sim simulate``: dir, .mcap name, bytes."""
+    from bearing_sim_ros.cli import main
+    out = tmp_path_factory.mktemp('simulated') / 'outer'
+    assert main(['simulate', '--config', 'demo_outer_race.yaml', '--duration', '2.5',
+                 '--out', str(out)]) == 0
+    (mcap,) = out.glob('*.mcap')
+    return out, mcap.name, mcap.read_bytes()
+
+
 @pytest.fixture
 def ros():
     """Yield an isolated rclpy context + executor, torn down after the test."""

@@ -28,16 +28,6 @@ FUZZ = settings(max_examples=10, deadline=None, derandomize=True,
                 suppress_health_check=[HealthCheck.function_scoped_fixture])
 
 
-@pytest.fixture(scope='module')
-def outer_bag(tmp_path_factory):
-    """Return a valid outer-race bag from ``bearing-sim simulate``: dir, file name, bytes."""
-    out = tmp_path_factory.mktemp('src') / 'outer'
-    assert main(['simulate', '--config', 'demo_outer_race.yaml', '--duration', '2.5',
-                 '--out', str(out)]) == 0
-    (mcap,) = out.glob('*.mcap')
-    return out, mcap.name, mcap.read_bytes()
-
-
 class _TimeoutError(Exception):
     pass
 
@@ -50,9 +40,9 @@ def _alarm(*_):
 @given(kind=st.sampled_from(['flip', 'truncate', 'insert', 'zero']),
        pos=st.integers(0, 10**6) | st.integers(0, 6000), data=st.binary(min_size=1, max_size=32))
 @example(kind='flip', pos=59, data=b'\x01')   # metadata utf-8: reindex raised UnicodeDecodeError
-def test_damaged_bag_gives_a_clear_error_or_valid_output(outer_bag, tmp_path_factory, capsys,
-                                                        kind, pos, data):
-    src, name, raw = outer_bag
+def test_damaged_bag_gives_a_clear_error_or_valid_output(simulated_outer_bag, tmp_path_factory,
+                                                        capsys, kind, pos, data):
+    src, name, raw = simulated_outer_bag
     bag = tmp_path_factory.mktemp('bag') / 'outer'
     shutil.copytree(src, bag)
     (bag / name).write_bytes(damage(raw, kind, pos, data))
@@ -89,11 +79,11 @@ def test_damaged_bag_gives_a_clear_error_or_valid_output(outer_bag, tmp_path_fac
 
 
 @pytest.mark.parametrize('record', ['bearing_sim.parameters', 'bearing_sim.geometry', 'both'])
-def test_a_flipped_pitch_in_the_metadata_is_refused_not_analysed(outer_bag, tmp_path, capsys,
-                                                                record):
+def test_a_flipped_pitch_in_the_metadata_is_refused_not_analysed(simulated_outer_bag, tmp_path,
+                                                                capsys, record):
     # 0.03904 -> 0.03104 m puts 2 x BSF on BPFO: a wrong alarm, were it believed. The offset
     # is searched for (record contents, hence offsets, vary from run to run).
-    src, name, raw = outer_bag
+    src, name, raw = simulated_outer_bag
     bag = tmp_path / 'outer'
     shutil.copytree(src, bag)
     damaged = bytearray(raw)
@@ -134,9 +124,9 @@ YAML_VALUES = (st.none() | st.booleans() | st.integers(-2**70, 2**70) | st.float
 @example(choice=229, action='replace', value=None)
 @example(choice=230, action='replace', value=None)
 def test_damaged_metadata_yaml_gives_a_clear_error_or_a_readable_bag(
-        outer_bag, tmp_path_factory, capsys, choice, action, value):
+        simulated_outer_bag, tmp_path_factory, capsys, choice, action, value):
     import yaml
-    src, _, _ = outer_bag
+    src, _, _ = simulated_outer_bag
     bag = tmp_path_factory.mktemp('yaml') / 'outer'
     shutil.copytree(src, bag)
     tree = yaml.safe_load((bag / 'metadata.yaml').read_text())

@@ -4,6 +4,7 @@
 
 from __future__ import annotations
 
+from bag_helpers import damage
 from conftest import DATA_DIR
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
@@ -60,17 +61,8 @@ def test_odd_variables_give_a_cwru_error_or_a_valid_record(tmp_path, variables, 
 @example(kind='random', pos=0, data=b'\x00' * 64)
 @example(kind='flip', pos=300, data=b'\x01')      # zlib.error from loadmat (was a traceback)
 def test_damaged_mat_bytes_give_a_cwru_error_or_a_valid_record(tmp_path, kind, pos, data):
-    raw = bytearray(SRC)
-    if kind == 'flip':
-        raw[pos] ^= data[0] or 1
-    elif kind == 'truncate':
-        raw = raw[:pos]
-    elif kind == 'insert':
-        raw[pos:pos] = data
-    else:
-        raw = bytearray(data)
     path = tmp_path / 'damaged.mat'
-    path.write_bytes(bytes(raw))
+    path.write_bytes(data if kind == 'random' else damage(SRC, kind, pos, data))
     _check(path)
 
 

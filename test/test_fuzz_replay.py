@@ -3,10 +3,10 @@
 """The replay node under rclpy on damaged bags: refused with a message, or played in part.
 
 The node is created in the test's own rclpy context (as ``main`` would create it) on a short
-simulated bag damaged by byte flips, truncations, insertions and zeroed ranges. Whatever the
-damage, the node either refuses the bag in its constructor with a BagError/ValueError whose
-message names the file, or publishes at most the bag's messages and stops with a BagError;
-never another exception, never a hang.
+simulated bag (a bare .mcap file) damaged by byte flips, truncations, insertions and zeroed
+ranges. Whatever the damage, the node either refuses the bag in its constructor with a
+BagError/ValueError whose message names the file, or publishes at most the bag's messages and
+stops with a BagError; never another exception, never a hang.
 """
 
 from __future__ import annotations
@@ -20,19 +20,8 @@ from hypothesis import strategies as st
 import pytest
 
 from bearing_sim_ros.bag.errors import BagError
-from bearing_sim_ros.cli import main
 
 pytestmark = pytest.mark.ros
-
-
-@pytest.fixture(scope='module')
-def sim_bag(tmp_path_factory):
-    """Return a 1.5 s outer-race bag from ``bearing-sim simulate``: its .mcap name and bytes."""
-    out = tmp_path_factory.mktemp('src') / 'outer'
-    assert main(['simulate', '--config', 'demo_outer_race.yaml', '--duration', '1.5',
-                 '--out', str(out)]) == 0
-    (mcap,) = out.glob('*.mcap')
-    return mcap.name, mcap.read_bytes()
 
 
 def _hung(*_):
@@ -43,12 +32,13 @@ def _hung(*_):
           suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(kind=st.sampled_from(['flip', 'truncate', 'insert', 'zero']),
        pos=st.integers(0, 10**6), data=st.binary(min_size=1, max_size=32))
-def test_replay_node_on_a_damaged_bag(ros, sim_bag, tmp_path_factory, kind, pos, data):
+def test_replay_node_on_a_damaged_bag(ros, simulated_outer_bag, tmp_path_factory,
+                                      kind, pos, data):
     from rclpy.parameter import Parameter
 
     from bearing_sim_ros.nodes.replay import Replay
 
-    name, raw = sim_bag
+    _, name, raw = simulated_outer_bag
     path = tmp_path_factory.mktemp('bad') / name       # a bare .mcap file: no metadata.yaml
     path.write_bytes(damage(raw, kind, pos, data))
     old = signal.signal(signal.SIGALRM, _hung)
