@@ -189,6 +189,38 @@ def test_two_namespaced_bearings_publish_independently(ros, processes):
     assert processes.stop(b, signal.SIGINT) == 0
 
 
+def test_two_sims_in_one_namespace_are_named_on_diagnostics(ros, processes):
+    # The mistake of a forgotten __ns remap (or `bearing-sim run` twice on one domain): both
+    # sims and the analyzer say on /diagnostics that two nodes publish one accel topic.
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+
+    ns = '/twice/pump1'
+    for k in range(2):
+        start_sim(processes, '-r', f'__ns:={ns}', name=f'sim{k}')
+    processes.start_python(['-m', 'bearing_sim_ros.nodes.envelope_analyzer', '--ros-args',
+                            '-r', f'__ns:={ns}'], name='analyzer')
+    stream, inputs = [], []
+
+    def on_diagnostics(msg):
+        for st in msg.status:
+            if st.name == f'{ns}/bearing_sim: stream':
+                stream.append((st.level, st.message, {kv.key: kv.value for kv in st.values}))
+            elif st.name == f'{ns}/envelope_analyzer: input':
+                inputs.append(st.message)
+
+    ros.node('diagnostics_watch').create_subscription(DiagnosticArray, '/diagnostics',
+                                                      on_diagnostics, 100)
+    hint = f'2 publishers on {ns}/vibration/accel ({ns}/bearing_sim x2)'
+    assert ros.spin_until(lambda: any(hint in m for _, m, _ in stream)
+                          and any(hint in m for m in inputs), timeout=60.0), \
+        (stream[-3:], inputs[-3:])
+    level, message, values = next(s for s in stream if hint in s[1])
+    assert level == DiagnosticStatus.WARN and values['accel_publishers'] == '2'
+    assert 'own namespace' in message
+    assert any(m.startswith('window reset (out_of_order)') and hint in m for m in inputs), \
+        inputs[-3:]
+
+
 def test_bad_startup_parameter_exits_with_a_clear_message(processes):
     proc = start_sim(processes, '-p', 'defect.width:=0.009')
     assert proc.wait(timeout=60) != 0

@@ -41,6 +41,7 @@ from bearing_sim_ros.bag.simstream import (
 from bearing_sim_ros.model import BearingSimulator, ParameterError
 from bearing_sim_ros.model.params import SPEC_BY_NAME, SPECS
 from bearing_sim_ros.nodes.descriptors import descriptor
+from bearing_sim_ros.nodes.graph import extra_publishers_hint
 from bearing_sim_ros.nodes.runtime import spin_nodes
 
 STREAM_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
@@ -198,10 +199,16 @@ class BearingSimNode(Node):
         lags = sorted(self._lags) or [0.0]
         p50, p99 = lags[len(lags) // 2], lags[min(len(lags) - 1, int(0.99 * len(lags)))]
         behind = self.sim.samples_produced - self._samples_due()
+        message = 'real time' if self.overruns == 0 else f'{self.overruns} overruns'
+        shared = extra_publishers_hint(self, ACCEL_TOPIC)
+        if shared:
+            message = f'{message}; {shared}'
+            self.get_logger().warn(shared, throttle_duration_sec=10.0)
         status = DiagnosticStatus(
-            level=DiagnosticStatus.OK if self.overruns == 0 else DiagnosticStatus.WARN,
+            level=DiagnosticStatus.OK if self.overruns == 0 and not shared
+            else DiagnosticStatus.WARN,
             name=f'{self.get_fully_qualified_name()}: stream',
-            message='real time' if self.overruns == 0 else f'{self.overruns} overruns',
+            message=message,
             hardware_id=self.frame_id,
             values=[KeyValue(key='samples_published', value=str(self.sim.samples_produced)),
                     KeyValue(key='batches', value=str(self.batches)),
@@ -210,7 +217,9 @@ class BearingSimNode(Node):
                     KeyValue(key='lag_p50_ms', value=f'{p50 * 1e3:.3f}'),
                     KeyValue(key='lag_p99_ms', value=f'{p99 * 1e3:.3f}'),
                     KeyValue(key='samples_ahead', value=str(behind)),
-                    KeyValue(key='time_scale', value=f'{self.time_scale:g}')])
+                    KeyValue(key='time_scale', value=f'{self.time_scale:g}'),
+                    KeyValue(key='accel_publishers', value=str(
+                        self.count_publishers(ACCEL_TOPIC)))])
         array = DiagnosticArray(status=[status])
         array.header.stamp = self.get_clock().now().to_msg()
         self.pub_diag.publish(array)

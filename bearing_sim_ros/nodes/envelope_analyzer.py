@@ -40,6 +40,7 @@ from bearing_sim_ros.dsp.frequencies import MODE_LABELS, MODES
 from bearing_sim_ros.dsp.streaming import StreamingAnalyzer, WindowResult
 from bearing_sim_ros.model.params import ParameterError
 from bearing_sim_ros.nodes.descriptors import descriptor
+from bearing_sim_ros.nodes.graph import extra_publishers_hint
 
 LEVELS = (DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR)
 LEVEL_TEXT = {DiagnosticStatus.OK: 'OK', DiagnosticStatus.WARN: 'WARN',
@@ -72,6 +73,7 @@ class EnvelopeAnalyzer(Node):
         self._input_level = DiagnosticStatus.OK
         self._input_message = 'waiting for vibration/accel'
         self._counts = {'batches': 0, 'rejected': 0, 'resets': 0, 'windows': 0}
+        self._shared_hint: str | None = None     # set when vibration/accel has 2+ publishers
         self._last_levels = {m: DiagnosticStatus.STALE for m in MODES}
 
         latched = QoSProfile(depth=len(MODES), reliability=ReliabilityPolicy.RELIABLE,
@@ -159,8 +161,13 @@ class EnvelopeAnalyzer(Node):
     def _report_reset(self, kind: str, message: str) -> None:
         self._counts['resets'] += 1
         self._input_level = DiagnosticStatus.WARN
+        if self._shared_hint and kind == 'out_of_order':
+            message = f'{message}; {self._shared_hint}'    # the likely reason, by name
         self._input_message = f'window reset ({kind}): {message}'
-        self.get_logger().warn(f'vibration/accel: window reset ({kind}): {message}')
+        # Every reset is counted and on /diagnostics; the log gets at most one a second (two
+        # interleaved streams reset on every batch).
+        self.get_logger().warn(f'vibration/accel: window reset ({kind}): {message}',
+                               throttle_duration_sec=1.0)
         self._publish_diagnostics(self.get_clock().now().to_msg())
 
     def _mode_status(self, mode: str, level: bytes, message: str, values=()) -> DiagnosticStatus:
@@ -254,6 +261,7 @@ class EnvelopeAnalyzer(Node):
             self._last_levels[m] = st.level
 
     def _on_timer(self) -> None:
+        self._shared_hint = extra_publishers_hint(self, 'vibration/accel')
         idle = time.monotonic() - self._last_input
         if idle <= self._params['stale_timeout_s']:
             return
