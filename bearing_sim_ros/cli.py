@@ -84,6 +84,9 @@ def _resolve_config(path: str) -> str:
 def cmd_run(args) -> int:
     """Sim + analyzer (+ recorder) in one process until --duration or Ctrl-C."""
     values = scenario(args.config, args.set, None if args.config else DEMO_SCENARIO)
+    if args.record:
+        _new_bag(args.record, '--record')
+    _plot_path(args.plot)
     from rclpy.parameter import Parameter
 
     from bearing_sim_ros.nodes.alarm_monitor import AlarmMonitor
@@ -147,21 +150,29 @@ def _demo_plot(path: str, sim_node, monitor) -> str:
 
 
 class Progress:
-    """A one-line progress bar on stderr (``label [#####     ]  50%``)."""
+    """A progress bar on stderr: one redrawn line on a terminal, a line per quarter in a log."""
 
-    def __init__(self, label: str, width: int = 30):
+    def __init__(self, label: str, width: int = 30, stream=None):
         self.label, self.width, self._last = label, width, -1
+        self.stream = stream or sys.stderr
+        isatty = getattr(self.stream, 'isatty', None)
+        self.tty = bool(isatty and isatty())
 
     def __call__(self, fraction: float) -> None:
         """Show ``fraction`` (0..1) done; ends the line at 1."""
         pct = int(100 * min(max(fraction, 0.0), 1.0))
+        if not self.tty:
+            pct -= pct % 25      # a captured log gets 0, 25, 50, 75, 100 %, not \r frames
         if pct == self._last:
             return
         self._last = pct
         filled = self.width * pct // 100
-        sys.stderr.write(f'\r{self.label} [{"#" * filled}{" " * (self.width - filled)}] '
-                         f'{pct:3d}%' + ('\n' if pct == 100 else ''))
-        sys.stderr.flush()
+        bar = f'{self.label} [{"#" * filled}{" " * (self.width - filled)}] {pct:3d}%'
+        if self.tty:
+            self.stream.write(f'\r{bar}' + ('\n' if pct == 100 else ''))
+        else:
+            self.stream.write(f'{bar}\n')
+        self.stream.flush()
 
 
 def _existing(path: str, what: str) -> str:
@@ -171,14 +182,65 @@ def _existing(path: str, what: str) -> str:
     return path
 
 
+def _new_bag(path: str, what: str) -> str:
+    """Check before any work that a bag directory can be created at ``path``."""
+    import os
+    if os.path.exists(path):
+        raise CliError(f'{what} {path}: already exists; give a new directory name (a bag is '
+                       'never overwritten)')
+    _creatable_parent(path, what)
+    return path
+
+
+def _creatable_parent(path: str, what: str) -> None:
+    import os
+    parent = os.path.dirname(os.path.abspath(path))
+    try:
+        os.makedirs(parent, exist_ok=True)
+    except OSError as err:
+        raise CliError(f'{what} {path}: cannot create {parent}: {err.strerror}') from None
+    if not os.access(parent, os.W_OK):
+        raise CliError(f'{what} {path}: {parent} is not writable')
+
+
+def _plot_path(path: str | None, what: str = '--plot') -> str | None:
+    """Check a figure path before any work: a format matplotlib writes, a writable folder."""
+    import os
+    if path is None:
+        return None
+    from matplotlib.figure import Figure
+    formats = Figure().canvas.get_supported_filetypes()
+    ext = os.path.splitext(path)[1].lstrip('.').lower()
+    if ext not in formats:
+        raise CliError(f'{what} {path}: ' + (f'unsupported format {ext!r}' if ext else
+                                             'no file extension')
+                       + f'; use one of {", ".join("." + f for f in sorted(formats))}')
+    _creatable_parent(path, what)
+    return path
+
+
+def _output_dir(path: str, what: str) -> str:
+    """Create an output directory now, so that a bad path fails before the work."""
+    import os
+    try:
+        os.makedirs(path, exist_ok=True)
+    except OSError as err:
+        raise CliError(f'{what} {path}: cannot create it: {err.strerror}') from None
+    if not os.access(path, os.W_OK):
+        raise CliError(f'{what} {path}: not writable')
+    return path
+
+
 def cmd_simulate(args) -> int:
     """Run the model without DDS, as fast as it goes, into a bag like a live recording."""
+    from bearing_sim_ros.bag.errors import BagError
     from bearing_sim_ros.offline import OfflineError, simulate_bag
 
     values = scenario(args.config, args.set, None)
+    _new_bag(args.out, '--out')
     try:
         info = simulate_bag(values, args.duration, args.out, progress=Progress('simulate'))
-    except OfflineError as err:
+    except (OfflineError, BagError) as err:
         raise CliError(str(err)) from None
     print(f'simulated {info["seconds"]:g} s ({info["samples"]} samples, {info["batches"]} '
           f'batches) in {info["wall_s"]:.2f} s wall ({info["realtime_factor"]:.1f}x real '
@@ -192,6 +254,7 @@ def cmd_import_cwru(args) -> int:
     from bearing_sim_ros.bag.errors import BagError
 
     _existing(args.mat, 'FILE.mat')
+    _new_bag(args.out, '--out')
     try:
         rec = import_cwru(args.mat, args.out, channel=args.channel, rpm=args.rpm,
                           sample_rate=args.sample_rate)
@@ -208,6 +271,7 @@ def cmd_analyze(args) -> int:
 
     from bearing_sim_ros.offline import OfflineError, analyze_bag
 
+    _plot_path(args.plot)
     try:
         result = analyze_bag(args.bag, progress=None if args.json else Progress('analyze'))
     except OfflineError as err:
@@ -264,6 +328,7 @@ def cmd_reproduce(args) -> int:
     """Regenerate the model paper's Figs. 10-22 and a comparison table (REPRODUCTION.md)."""
     from bearing_sim_ros.reproduce import reproduce
 
+    _output_dir(args.out, '--out')
     md = reproduce(args.out, seconds=1.5 if args.quick else 4.0,
                    progress=Progress('reproduce'))
     print(f'wrote {md} and the figures in {args.out}')
@@ -347,6 +412,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return args.func(args)
     except CliError as err:
+        print(f'bearing-sim: error: {err}', file=sys.stderr)
+        return 2
+    except OSError as err:      # the disk or the file system, mid-work: still one line
         print(f'bearing-sim: error: {err}', file=sys.stderr)
         return 2
 

@@ -243,6 +243,49 @@ def test_offline_errors_are_one_clear_line_with_status_2(args, fragment):
     assert len(out.stderr.strip().splitlines()) == 1
 
 
+def test_bad_output_paths_fail_before_any_work_in_one_line(tmp_path, cwru_bag):
+    # Outputs are checked before the work starts (a 60 s run must not end in a traceback
+    # because its --plot has a typo or its --record directory is still there).
+    (tmp_path / 'exists').mkdir()
+    not_yaml = tmp_path / 'notes.yaml'
+    not_yaml.write_text('# notes\n`code` here: [1, 2\n')
+    sim = ['simulate', '--config', 'demo_outer_race.yaml', '--duration', '1']
+    cases = [
+        (sim + ['--out', str(tmp_path / 'exists')], 'already exists'),
+        (sim + ['--out', '/proc/no/such/bag'], 'cannot create /proc/no/such'),
+        (['simulate', '--config', str(not_yaml), '--duration', '1', '--out', 'x'],
+         'not valid YAML (line 2)'),
+        (['run', '--duration', '1', '--record', str(tmp_path / 'exists')], 'already exists'),
+        (['run', '--duration', '1', '--plot', str(tmp_path / 'demo.pngx')],
+         "unsupported format 'pngx'; use one of"),
+        (['run', '--duration', '1', '--plot', '/proc/no/such/demo.png'], 'cannot create'),
+        (['analyze', str(cwru_bag), '--plot', str(tmp_path / 'a')], 'no file extension'),
+        (['import-cwru', str(DATA / 'IR007_0_excerpt.mat'), '--out', str(tmp_path / 'exists')],
+         'already exists'),
+        (['reproduce', '--quick', '--out', '/proc/no/such/dir'], 'cannot create it'),
+    ]
+    for args, fragment in cases:
+        out = bearing_sim(*args)
+        assert out.returncode == 2, (args, out.stdout, out.stderr)
+        assert fragment in out.stderr, (args, out.stderr)
+        assert 'Traceback' not in out.stderr and len(out.stderr.strip().splitlines()) == 1, \
+            (args, out.stderr)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ['exists', 'notes.yaml']
+
+
+def test_progress_in_a_log_is_a_line_per_quarter():
+    import io
+
+    from bearing_sim_ros.cli import Progress
+    log = io.StringIO()
+    progress = Progress('simulate', width=4, stream=log)
+    for k in range(101):
+        progress(k / 100)
+    assert log.getvalue().splitlines() == [
+        'simulate [    ]   0%', 'simulate [#   ]  25%', 'simulate [##  ]  50%',
+        'simulate [### ]  75%', 'simulate [####] 100%']
+
+
 def test_analyze_on_a_garbage_file_is_a_clear_error(tmp_path):
     junk = tmp_path / 'junk.mcap'
     junk.write_bytes(b'this is not a bag' * 100)

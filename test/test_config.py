@@ -39,6 +39,29 @@ def test_param_file_errors_name_the_parameter(tmp_path):
     assert load_param_file(nested) == {'defect.location': 'ball'}
 
 
+def test_param_file_entries_for_other_nodes_are_left_out_as_ros_does(tmp_path):
+    config = tmp_path / 'plant.yaml'
+    config.write_text('/line1/pump1/bearing_sim:\n  ros__parameters:\n    radial_load: 800.0\n'
+                      'envelope_analyzer:\n  ros__parameters:\n    min_snr_db: 9.0\n'
+                      '/**/bearing_*:\n  ros__parameters:\n    seed: 7\n')
+    assert load_param_file(config) == {'radial_load': 800.0, 'seed': 7}
+    other = tmp_path / 'other.yaml'
+    other.write_text('other_node:\n  ros__parameters:\n    radial_load: 800.0\n')
+    with pytest.raises(ValueError, match=r"no entry for the bearing_sim node \(entries: "
+                                         r"'other_node'\); use \"/\*\*:\" or"):
+        load_param_file(other)
+
+
+def test_param_file_that_is_not_yaml_says_where(tmp_path):
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text('/**:\n  ros__parameters: [1, 2\n')
+    with pytest.raises(ValueError, match=r'not valid YAML \(line 3\)'):
+        load_param_file(bad)
+    bad.write_bytes(b'\xff\xfe\x00garbage')
+    with pytest.raises(ValueError, match='not'):
+        load_param_file(bad)
+
+
 def test_every_spec_documents_itself():
     for spec in SPECS:
         assert spec.description and spec.range_text()

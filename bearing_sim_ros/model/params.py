@@ -256,26 +256,54 @@ def _check_consistency(p: Mapping[str, Any]) -> None:
                              f'{0.5 * big_d:g} m (outer-race guided cage)')
 
 
-def load_param_file(path) -> dict[str, Any]:
+def node_key_matches(key: str, node: str = 'bearing_sim') -> bool:
+    """Whether a parameter-file key applies to a node called ``node`` (in any namespace).
+
+    As ``--params-file`` matches them: ``/**``, ``node``, ``/ns/node``, and wildcards ``*``
+    (one name) and ``**`` (any namespaces), e.g. ``/**/bearing_sim`` or ``/line*/**``.
+    """
+    import fnmatch
+
+    if key in ('/**', '**'):
+        return True
+    parts = [p for p in str(key).split('/') if p]
+    if not parts:
+        return False
+    last = parts[-1]
+    if last == '**':
+        return True
+    return fnmatch.fnmatchcase(node, last)
+
+
+def load_param_file(path, node: str = 'bearing_sim') -> dict[str, Any]:
     """Read a ROS 2 parameter file (``config/*.yaml``) into a flat ``{name: value}`` dict.
 
     Accepts the ``ros2 run --params-file`` layout: ``<node or /**>: ros__parameters: {...}``,
     with dotted names written flat (``defect.location: outer``) or nested
-    (``defect: {location: outer}``). Entries of every node key are merged in file order. Values
-    are validated against the schema.
+    (``defect: {location: outer}``). Entries whose key applies to ``node``
+    (:func:`node_key_matches`) are merged in file order; entries for other nodes are left
+    out, as ROS leaves them out. Values are validated against the schema.
 
     Raises
     ------
     ParameterError
         For an unknown name or a bad value (naming it); ``ValueError`` for a file that is not a
-        parameter file.
+        parameter file (not YAML, wrong layout, or no entry for ``node``).
     """
     import yaml
 
     with open(path, encoding='utf-8') as fh:
-        doc = yaml.safe_load(fh)
+        try:
+            doc = yaml.safe_load(fh)
+        except yaml.YAMLError as err:
+            where = getattr(err, 'problem_mark', None)
+            line = f' (line {where.line + 1})' if where is not None else ''
+            problem = getattr(err, 'problem', None) or 'invalid syntax'
+            raise ValueError(f'not valid YAML{line}: {problem}') from None
+        except UnicodeDecodeError:
+            raise ValueError('not a text file') from None
     if not isinstance(doc, dict):
-        raise ValueError(f'{path}: not a ROS parameter file (expected "<node>: ros__parameters:")')
+        raise ValueError('not a ROS parameter file (expected "<node>: ros__parameters:")')
     flat: dict[str, Any] = {}
 
     def walk(prefix: str, tree: Mapping[str, Any]) -> None:
@@ -286,9 +314,14 @@ def load_param_file(path) -> dict[str, Any]:
             else:
                 flat[name] = value
 
-    for node, body in doc.items():
+    for key, body in doc.items():
         if not isinstance(body, Mapping) or not isinstance(body.get('ros__parameters'), Mapping):
-            raise ValueError(f'{path}: entry {node!r} has no "ros__parameters" mapping')
-        walk('', body['ros__parameters'])
+            raise ValueError(f'entry {key!r} has no "ros__parameters" mapping')
+    matching = [key for key in doc if node_key_matches(key, node)]
+    if not matching:
+        raise ValueError(f'no entry for the {node} node (entries: '
+                         f'{", ".join(repr(k) for k in doc)}); use "/**:" or "{node}:"')
+    for key in matching:
+        walk('', doc[key]['ros__parameters'])
     validate(flat)
     return flat
