@@ -1,6 +1,6 @@
 # Copyright 2026 The bearing_sim_ros Authors
 # SPDX-License-Identifier: Apache-2.0
-"""``bearing-sim``: the command-line entry point.
+"""bearing-sim: a virtual vibration sensor for a ball bearing with a local defect.
 
     bearing-sim run [--config FILE] [--set key=value ...] [--duration S] [--record BAG]
 
@@ -40,7 +40,12 @@ def parse_set(items: Sequence[str]) -> dict:
             raise CliError(f'--set {item!r}: expected key=value, e.g. --set radial_load=800')
         spec = SPEC_BY_NAME.get(key)
         if spec is None:
-            raise CliError(f'--set {key}: unknown parameter (see config/skf6205.yaml for all)')
+            import difflib
+            close = difflib.get_close_matches(key, SPEC_BY_NAME, n=3)
+            hint = f'did you mean {" or ".join(close)}? ' if close else ''
+            raise CliError(f'--set {key}: unknown parameter; {hint}(every parameter, with its '
+                           "range: the README's Parameters table or the package's "
+                           'config/skf6205.yaml)')
         value = text if spec.kind is str else yaml.safe_load(text)
         if spec.kind is float and isinstance(value, int) and not isinstance(value, bool):
             value = float(value)
@@ -325,7 +330,7 @@ def _analysis_plot(path: str, result) -> str:
 
 
 def cmd_reproduce(args) -> int:
-    """Regenerate the model paper's Figs. 10-22 and a comparison table (REPRODUCTION.md)."""
+    """Regenerate the model paper's Figs. 10, 12, 14 and 16-22 and REPRODUCTION.md."""
     from bearing_sim_ros.reproduce import reproduce
 
     _output_dir(args.out, '--out')
@@ -391,8 +396,9 @@ def build_parser() -> argparse.ArgumentParser:
     ana = sub.add_parser('analyze', help='envelope analysis of a bag offline: verdict per mode',
                          description=cmd_analyze.__doc__)
     ana.add_argument('bag', metavar='BAG')
-    ana.add_argument('--json', action='store_true', help='print one JSON object (see the '
-                     'docs for the schema)')
+    ana.add_argument('--json', action='store_true', help='print one JSON object: {"verdict": '
+                     'outer|inner|ball|cage|healthy|unknown, "modes": {mode: {"level", '
+                     '"expected_hz", "peak_hz", "snr_db"}}, "shaft_hz", "windows"}')
     ana.add_argument('--plot', metavar='FILE.png', help='waveform, spectrum, envelope '
                      'spectrum with fault lines, alarm levels over time')
     ana.set_defaults(func=cmd_analyze)

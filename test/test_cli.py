@@ -42,6 +42,7 @@ def test_run_healthy_raises_nothing():
     (['run', '--set', 'radial_load'], 'expected key=value'),
     (['run', '--set', 'radial_load=-3'], 'radial_load'),
     (['run', '--set', 'warp_drive=1'], 'unknown parameter'),
+    (['run', '--set', 'radial_lod=800'], 'unknown parameter; did you mean radial_load?'),
     (['run', '--set', 'defect.location=cage'], 'defect.location'),
 ])
 def test_errors_are_one_clear_line_with_status_2(args, fragment):
