@@ -94,6 +94,17 @@ def test_kurtogram_selects_the_resonance_band(resonance):
     assert best.kurtosis > 2 * noise_best
 
 
+def test_kurtogram_ignores_the_jump_between_a_blocks_ends():
+    # A smooth signal whose block does not end where it starts (29.3 periods of a strong low
+    # tone) plus noise: nothing impulsive. The FFT's wrap-around jump must not read as one.
+    fs, n = 12000.0, 12000
+    t = np.arange(n) / fs
+    x = 5.0 * np.sin(2 * np.pi * 29.3 * t + 0.4) + np.random.default_rng(3).normal(0, 0.05, n)
+    assert abs(x[-1] - x[0]) > 1.0                                  # a real wrap-around jump
+    _, best = kurtogram(cepstrum_prewhiten(x), fs)
+    assert best.kurtosis < 5.0, best                      # 284 before the edges were left out
+
+
 def test_kurtogram_refuses_impossible_min_bandwidth():
     with pytest.raises(ValueError, match='min_bandwidth_hz'):
         kurtogram(np.random.default_rng(0).normal(size=1000), FS, 3, 7000.0)

@@ -44,6 +44,19 @@ def test_simulated_defect_raises_error_on_its_mode_only(location, rpm, load):
     assert det.peak_hz == pytest.approx(det.expected_hz, rel=0.02)
 
 
+@pytest.mark.parametrize('seed', range(1, 6))
+def test_heavy_load_outer_race_is_found_in_3_s_whatever_the_noise(seed):
+    # The README's `simulate --set radial_load=800` scenario, as short as the rule allows: five
+    # windows. Two of these five seeds ended healthy while the kurtogram still took the FFT's
+    # block-edge jump for an impulse (docs/DSP.md, band selection).
+    sim = BearingSimulator({'radial_load': 800.0, 'defect.location': 'outer', 'seed': seed})
+    windows, analyzer = analyse_record(sim.step(3 * sim.sample_rate), sim.sample_rate,
+                                       sim.shaft_hz)
+    assert len(windows) == 5 and analyzer.levels['outer'] == ERROR
+    assert all(lv == OK for m, lv in analyzer.levels.items() if m != 'outer')
+    assert all(w.band.kurtosis < 50.0 for w in windows), [w.band for w in windows]
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize('rpm, load', OPERATING_POINTS)
 def test_healthy_simulated_bearing_never_alarms_over_60_s(rpm, load):

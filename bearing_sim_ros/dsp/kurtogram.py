@@ -76,6 +76,10 @@ def band_counts(max_level: int) -> list[int]:
     return sorted(set(counts))
 
 
+EDGE_FRACTION = 0.1
+"""Share of a band envelope (both ends together) left out of its kurtosis."""
+
+
 def taper_weights(n: int, taper: int) -> np.ndarray:
     """Weights of ``n`` spectral bins with raised-cosine ramps of ``taper`` bins at each edge."""
     w = np.ones(n)
@@ -110,6 +114,13 @@ def spectral_kurtosis_of_band(spectrum: np.ndarray, i0: int, i1: int) -> float:
     if i1 - i0 < 4:
         return float('nan')
     c = _complex_envelope(spectrum, i0, i1)
+    # The FFT sees the block as periodic: where its last sample does not meet its first, the
+    # jump is one big pulse at the ends of every band's envelope (after pre-whitening a sharp
+    # 1/t pulse), which alone gives a low band a kurtosis in the hundreds. It is not in the
+    # signal, so the ends are left out of the statistic.
+    edge = int(len(c) * EDGE_FRACTION) // 2
+    if edge:
+        c = c[edge:len(c) - edge]
     p = np.abs(c) ** 2
     m2 = float(np.mean(p))
     if m2 <= 0.0:
