@@ -2,7 +2,7 @@
 # Copyright 2026 The bearing_sim_ros Authors
 # SPDX-License-Identifier: Apache-2.0
 #
-# Read our bags with Foxglove's own MCAP reader and ROS 2 CDR decoder (shared/tools/
+# Read our bags with Foxglove's own MCAP reader and ROS 2 CDR decoder (bench/
 # foxglove_read.mjs: @mcap/core indexed reader + @foxglove/rosmsg2-serialization).
 # Not part of the test command: it needs node/npm and the npm registry.
 #
@@ -15,7 +15,7 @@ set -euo pipefail
 repo="$(cd "$(dirname "$0")/.." && pwd)"
 py="$repo/.venv/bin/python"
 tools="${FOXGLOVE_TOOLS:-/tmp/bearing_sim_ros_foxglove_tools}"
-reader="${FOXGLOVE_READER:-$repo/../shared/tools/foxglove_read.mjs}"
+reader="${FOXGLOVE_READER:-$repo/bench/foxglove_read.mjs}"
 
 if [ ! -d "$tools/node_modules/@mcap/core" ]; then
   mkdir -p "$tools"
