@@ -5,7 +5,7 @@
     bearing-sim run [--config FILE] [--set key=value ...] [--duration S] [--record BAG]
 
     bearing-sim simulate --config FILE [--set ...] --duration S --out BAG
-    bearing-sim import-cwru FILE.mat --out BAG [--channel DE|FE|BA] [--rpm R] [--sample-rate HZ]
+    bearing-sim import-cwru FILE.mat --out BAG [--channel DE|FE|BA] [--rpm R] [--bearing 6203]
     bearing-sim analyze BAG [--json] [--plot FILE.png]
     bearing-sim reproduce --out DIR [--quick]
 
@@ -261,8 +261,11 @@ def cmd_import_cwru(args) -> int:
     _existing(args.mat, 'FILE.mat')
     _new_bag(args.out, '--out')
     try:
-        rec = import_cwru(args.mat, args.out, channel=args.channel, rpm=args.rpm,
-                          sample_rate=args.sample_rate)
+        rec = import_cwru(args.mat, args.out, channel=args.channel, record=args.record,
+                          rpm=args.rpm, sample_rate=args.sample_rate,
+                          batch_size=args.batch_size, namespace=args.namespace,
+                          frame_id=args.frame_id, start_ns=int(round(args.start_time * 1e9)),
+                          bearing=args.bearing)
     except (BagError, ValueError) as err:
         raise CliError(str(err)) from None
     print(f'imported CWRU record {rec.record} ({rec.variable}, {len(rec.accel_g)} samples at '
@@ -350,6 +353,16 @@ def _positive(text: str) -> float:
     return value
 
 
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'{text!r} is not a whole number') from None
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f'{text} must be > 0')
+    return value
+
+
 def _add_scenario_arguments(parser: argparse.ArgumentParser, config_required: bool) -> None:
     """``--config`` and ``--set``, as read by :func:`scenario`."""
     default = '' if config_required else f' (default: the packaged {DEMO_SCENARIO} scenario)'
@@ -391,6 +404,16 @@ def build_parser() -> argparse.ArgumentParser:
                      help="motor speed (default: the file's XnnnRPM)")
     imp.add_argument('--sample-rate', type=int, default=None, metavar='HZ',
                      help='default 12000 (48000 for the normal baseline records 97-100)')
+    imp.add_argument('--bearing', default='6205', choices=['6205', '6203'],
+                     help='geometry stored in the bag: 6205 (drive end, default) or 6203 '
+                     '(fan end; for the FE channel and fan-end fault records)')
+    imp.add_argument('--namespace', default='/', help='topic namespace, e.g. /line3/pump7')
+    imp.add_argument('--record', default=None, help='record number if the file has several')
+    imp.add_argument('--batch-size', type=_positive_int, default=None,
+                     help='samples per message (default: sample rate / 10)')
+    imp.add_argument('--frame-id', default='bearing_housing')
+    imp.add_argument('--start-time', type=float, default=0.0, metavar='S',
+                     help='stamp of sample 0, s (CWRU files carry no clock)')
     imp.set_defaults(func=cmd_import_cwru)
 
     ana = sub.add_parser('analyze', help='envelope analysis of a bag offline: verdict per mode',

@@ -244,6 +244,20 @@ def test_offline_errors_are_one_clear_line_with_status_2(args, fragment):
     assert len(out.stderr.strip().splitlines()) == 1
 
 
+def test_import_cwru_fan_end_geometry_and_namespace(tmp_path):
+    from bearing_sim_ros.bag import runinfo
+    from bearing_sim_ros.bag.reader import BagReader
+
+    bag = tmp_path / 'fe'
+    out = bearing_sim('import-cwru', str(DATA / 'IR007_0_excerpt.mat'), '--out', str(bag),
+                      '--bearing', '6203', '--namespace', '/line1/fan', '--batch-size', '600')
+    assert out.returncode == 0, out.stderr
+    reader = BagReader(bag)
+    geometry = runinfo.decoded(reader.metadata_record(runinfo.GEOMETRY))
+    assert geometry['bearing.ball_count'] == 8                     # the 6203, not the 6205
+    assert reader.topics['/line1/fan/vibration/accel'].message_count == 120
+
+
 def test_bad_output_paths_fail_before_any_work_in_one_line(tmp_path, cwru_bag):
     # Outputs are checked before the work starts (a 60 s run must not end in a traceback
     # because its --plot has a typo or its --record directory is still there).
