@@ -20,7 +20,7 @@ from sensor_msgs.msg import PointCloud2
 from std_msgs.msg import Float64
 
 from bearing_sim_ros.bag.layout import ACCEL_FIELDS, SPECTRUM_FIELDS, LayoutError, decode_points
-from bearing_sim_ros.nodes.runtime import spin_nodes
+from bearing_sim_ros.nodes.runtime import exit_if_help, spin_nodes
 
 LEVELS = {DiagnosticStatus.OK: 'OK', DiagnosticStatus.WARN: 'WARN',
           DiagnosticStatus.ERROR: 'ERROR', DiagnosticStatus.STALE: 'STALE'}
@@ -103,6 +103,7 @@ class AlarmMonitor(Node):
 
 def main(args=None) -> None:
     """Entry point of ``ros2 run bearing_sim_ros alarm_monitor``."""
+    exit_if_help(args, __doc__, 'alarm_monitor')
     sys.exit(spin_nodes(lambda: [AlarmMonitor()], args=args))
 
 

@@ -42,11 +42,17 @@ from bearing_sim_ros.model import BearingSimulator, ParameterError
 from bearing_sim_ros.model.params import SPEC_BY_NAME, SPECS
 from bearing_sim_ros.nodes.descriptors import descriptor
 from bearing_sim_ros.nodes.graph import extra_publishers_hint
-from bearing_sim_ros.nodes.runtime import spin_nodes
+from bearing_sim_ros.nodes.runtime import exit_if_help, spin_nodes
 
 STREAM_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
 """Reliable, keep-last 100 batches (10 s at the default rate): a recorder can fall 10 s behind
 before anything is lost; a best-effort (sensor-data QoS) subscriber still matches."""
+
+
+def read_only(spec) -> bool:
+    """Whether a parameter is fixed once the node runs (all but the live ones and time_scale)."""
+    return not spec.live and spec.name != 'time_scale'
+
 
 class BearingSimNode(Node):
     """Steps :class:`~bearing_sim_ros.model.BearingSimulator` in real time and publishes it."""
@@ -57,10 +63,9 @@ class BearingSimNode(Node):
         # Geometry first: the defect width's range is "narrower than the ball".
         for spec in sorted(SPECS, key=lambda s: s.name != 'bearing.ball_diameter'):
             high = values['bearing.ball_diameter'] if spec.name == 'defect.width' else None
-            read_only = not spec.live and spec.name != 'time_scale'
             try:
                 values[spec.name] = self.declare_parameter(
-                    spec.name, spec.default, descriptor(spec, read_only, high)).value
+                    spec.name, spec.default, descriptor(spec, read_only(spec), high)).value
             except ParameterException as err:
                 raise SystemExit(f'bearing_sim: invalid parameter {spec.name}: {err}') from None
         try:
@@ -245,6 +250,8 @@ class BearingSimNode(Node):
 
 def main(args=None) -> None:
     """Entry point of ``ros2 run bearing_sim_ros bearing_sim``."""
+    exit_if_help(args, __doc__, 'bearing_sim', SPECS, read_only)
+
     def report(nodes, _executor):
         for node in nodes:
             node.stop()

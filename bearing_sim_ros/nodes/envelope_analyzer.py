@@ -41,6 +41,7 @@ from bearing_sim_ros.dsp.streaming import StreamingAnalyzer, WindowResult
 from bearing_sim_ros.model.params import ParameterError
 from bearing_sim_ros.nodes.descriptors import descriptor
 from bearing_sim_ros.nodes.graph import extra_publishers_hint
+from bearing_sim_ros.nodes.runtime import exit_if_help
 
 LEVELS = (DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR)
 LEVEL_TEXT = {DiagnosticStatus.OK: 'OK', DiagnosticStatus.WARN: 'WARN',
@@ -276,6 +277,7 @@ class EnvelopeAnalyzer(Node):
 
 def main(args=None) -> None:
     """Run the node until SIGINT/SIGTERM."""
+    exit_if_help(args, __doc__, 'envelope_analyzer', dsp_config.SPECS.values())
     rclpy.init(args=args)
     node = None
     try:

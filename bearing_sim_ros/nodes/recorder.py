@@ -38,7 +38,7 @@ from ..bag.errors import BagWriteError
 from ..bag.qos import request_profile
 from ..bag.writer import BagWriter
 from .bag_common import import_message, qos_from_rclpy, qos_to_rclpy
-from .runtime import init_rclpy, stop_on_signals
+from .runtime import exit_if_help, init_rclpy, stop_on_signals
 
 
 def _absolute(pattern: str, namespace: str) -> str:
@@ -294,6 +294,7 @@ class Recorder(Node):
 
 def main(args=None) -> int:
     """Run the recorder until SIGINT/SIGTERM; exit status 1 if the bag could not be written."""
+    exit_if_help(args, __doc__, 'recorder')
     error = init_rclpy(args)
     if error:
         print(error, file=sys.stderr)

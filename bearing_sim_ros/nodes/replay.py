@@ -30,7 +30,7 @@ from ..bag.playback import PlaybackOptions, parse_remaps, schedule, select_topic
 from ..bag.qos import replay_profile
 from ..bag.reader import BagReader
 from .bag_common import import_message, qos_to_rclpy, string_array
-from .runtime import init_rclpy, stop_on_signals
+from .runtime import exit_if_help, init_rclpy, stop_on_signals
 
 
 class Replay(Node):
@@ -132,6 +132,7 @@ class Replay(Node):
 
 def main(args=None) -> int:
     """Replay until the bag ends (or SIGINT/SIGTERM); exit status 2 if the bag is refused."""
+    exit_if_help(args, __doc__, 'replay')
     error = init_rclpy(args)
     if error:
         print(error, file=sys.stderr)

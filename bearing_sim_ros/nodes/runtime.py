@@ -1,6 +1,9 @@
 # Copyright 2026 The bearing_sim_ros Authors
 # SPDX-License-Identifier: Apache-2.0
-"""Process entry helper shared by the nodes: spin until SIGINT or SIGTERM, then clean up.
+"""Process entry helpers shared by the nodes: answer --help, spin until SIGINT or SIGTERM.
+
+:func:`exit_if_help` prints a usage text and exits before rclpy is initialised, so ``--help``
+has no side effects.
 
 rclpy's own SIGTERM handling chains to the default handler, which can kill the process before
 ``finally`` blocks run (a recorder would lose its bag). Here both signals just set a flag; the
@@ -9,7 +12,9 @@ executor spins with a short timeout, notices it, and every node is destroyed in 
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
+import inspect
+import re
 import signal
 import sys
 import threading
@@ -19,6 +24,83 @@ import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
+
+ROS_ARGS_HELP = """\
+ROS arguments (everything from --ros-args on belongs to ROS, up to a lone --):
+  -p NAME:=VALUE       set a parameter (repeatable), e.g. -p use_sim_time:=true
+  --params-file FILE   parameters from a YAML file ('<node or /**>: ros__parameters: ...')
+  -r __ns:=/NS         run in a namespace, e.g. -r __ns:=/line3/pump7
+  -r __node:=NAME      rename the node; -r from:=to remaps a topic"""
+
+
+def help_requested(argv: Sequence[str]) -> bool:
+    """Whether ``-h`` or ``--help`` is among the program's own (non-ROS) arguments.
+
+    As rcl splits them: everything from ``--ros-args`` up to a lone ``--`` (or the end) is ROS's
+    and never read here, so ``--ros-args -p bag:=--help`` or ``--params-file --help`` are not a
+    request for help.
+    """
+    in_ros = False
+    for arg in argv:
+        if arg == '--ros-args':
+            in_ros = True
+        elif in_ros:
+            in_ros = arg != '--'
+        elif arg in ('-h', '--help'):
+            return True
+    return False
+
+
+def _param_lines(params: Iterable, read_only: Callable[[object], bool]) -> list[str]:
+    """One line per parameter schema entry (``ParamSpec``): name, default, range."""
+    def text(value) -> str:
+        if isinstance(value, bool):
+            return str(value).lower()
+        if isinstance(value, float):   # 1.0, not 1: -p time_scale:=1 would be an integer
+            value = f'{value:g}'
+            return value if any(c in value for c in '.en') else value + '.0'
+        return str(value)
+
+    params = list(params)
+    width = max(len(s.name) for s in params)
+    return [f'  {s.name:<{width}}  {text(s.default):<15}  {s.range_text()}'
+            + (' (read-only)' if read_only(s) else '') for s in params]
+
+
+def exit_if_help(args: Sequence[str] | None, doc: str | None, name: str, params: Iterable = (),
+                 read_only: Callable[[object], bool] = lambda spec: False) -> None:
+    """Print a usage text and exit with status 0 if the arguments ask for help.
+
+    Call first in a node's ``main``: nothing is initialised or created before the exit.
+
+    Parameters
+    ----------
+    args : list of str, optional
+        The arguments given to ``main``; None means ``sys.argv``.
+    doc : str
+        The node module's docstring (topics, parameters, how to run).
+    name : str
+        The executable (``ros2 run bearing_sim_ros <name>``, ``python -m
+        bearing_sim_ros.nodes.<name>``).
+    params : iterable of ParamSpec, optional
+        Parameter schema to list, one line each: name, default, allowed range.
+    read_only : callable, optional
+        Whether a parameter of ``params`` is fixed once the node runs.
+    """
+    argv = sys.argv[1:] if args is None else list(args)
+    if not help_requested(argv):
+        return
+    text = inspect.cleandoc(doc or '')
+    text = re.sub(r':\w+:`~?([^`]+)`', r'\1', text).replace('``', '').replace('::\n', ':\n')
+    lines = [f'usage: ros2 run bearing_sim_ros {name} [-h] [--ros-args ROS_ARGUMENTS...]',
+             f'       python -m bearing_sim_ros.nodes.{name} [-h] [--ros-args ROS_ARGUMENTS...]',
+             '', text, '', ROS_ARGS_HELP]
+    params = list(params)
+    if params:
+        lines += ['', 'Parameters: name, default, allowed values (descriptions: '
+                      f'ros2 param describe /{name} NAME)', *_param_lines(params, read_only)]
+    print('\n'.join(lines))
+    sys.exit(0)
 
 
 def init_rclpy(args=None) -> str | None:
