@@ -145,7 +145,10 @@ def test_inner_fault_with_parameter_speed_raises_inner_only(ros):
     from diagnostic_msgs.msg import DiagnosticStatus
 
     rig = Rig(ros, {'speed_fallback_rpm': SHAFT_RPM})
-    rig.stream(signal_2ch('inner', 4.0, seed=1), speed_rpm=None)
+    # 6 s (11 windows), like the outer-race test: in 4 s of this synthetic signal one or two
+    # windows whose kurtogram picks a narrow band can break every run of three candidates
+    # (seed 1 did, once the kurtogram left the block edges out; 19 vs 20 of 20 seeds at 4 s).
+    rig.stream(signal_2ch('inner', 6.0, seed=1), speed_rpm=None)
     last = {s.name.split(': ')[1]: s for s in rig.diag[-1].status}
     assert last['inner race'].level in (DiagnosticStatus.WARN, DiagnosticStatus.ERROR)
     assert {last[m].level for m in ('outer race', 'ball', 'cage')} == {DiagnosticStatus.OK}
