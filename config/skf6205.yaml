@@ -11,7 +11,7 @@
     shaft_speed_rpm: 1750.0  # Shaft speed [rpm]
     radial_load: 450.0  # Radial load on the shaft, acting towards 6 o'clock (-y) [N]
     defect.location: none  # Local defect: none, outer race, inner race or one ball
-    defect.width: 0.0001778  # Defect width B in the rolling direction (eq. 8-9) [m]
+    defect.width: 0.0001778  # Defect width B in the rolling direction (eq. 8-9); narrower than bearing.ball_diameter [m]
     defect.depth: 0.0001778  # Defect depth; limits the additional displacement of eq. 8 [m]
     defect.angle_deg: 180.0  # Defect position from +y (12 o'clock): outer race fixed angle (180 = 6 o'clock, centre of the load zone), inner race/ball initial angle [deg]
     bearing.ball_diameter: 0.00794  # Ball diameter d [m]

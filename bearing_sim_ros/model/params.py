@@ -59,8 +59,9 @@ class ParamSpec:
         if self.low is None and self.high is None:
             return f'any {self.kind.__name__}'
         lo = '(' if self.low_open else '['
-        low = '-inf' if self.low is None else f'{self.low:g}'
-        high = 'inf' if self.high is None else f'{self.high:g}'
+        number = (lambda v: str(int(v))) if self.kind is int else (lambda v: f'{v:g}')
+        low = '-inf' if self.low is None else number(self.low)
+        high = 'inf' if self.high is None else number(self.high)
         unit = f' {self.unit}' if self.unit else ''
         return f'{self.kind.__name__} in {lo}{low}, {high}]{unit}'
 
@@ -123,7 +124,8 @@ SPECS: tuple[ParamSpec, ...] = (
     # Defect (live).
     _p('defect.location', 'none', 'Local defect: none, outer race, inner race or one ball',
        choices=DEFECT_LOCATIONS, live=True),
-    _p('defect.width', 0.1778e-3, 'Defect width B in the rolling direction (eq. 8-9)', 'm',
+    _p('defect.width', 0.1778e-3, 'Defect width B in the rolling direction (eq. 8-9); '
+       'narrower than bearing.ball_diameter', 'm',
        0.0, 0.2, low_open=True, live=True),
     _p('defect.depth', 0.1778e-3, 'Defect depth; limits the additional displacement of eq. 8',
        'm', 0.0, 5e-3, low_open=True, live=True),
