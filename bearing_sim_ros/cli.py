@@ -199,13 +199,18 @@ def _new_bag(path: str, what: str) -> str:
 
 def _creatable_parent(path: str, what: str) -> None:
     import os
-    parent = os.path.dirname(os.path.abspath(path))
+    _writable_dir(os.path.dirname(os.path.abspath(path)), what, path)
+
+
+def _writable_dir(directory: str, what: str, path: str) -> None:
+    """Create ``directory`` if it is missing and check that it is writable (for ``what path``)."""
+    import os
     try:
-        os.makedirs(parent, exist_ok=True)
+        os.makedirs(directory, exist_ok=True)
     except OSError as err:
-        raise CliError(f'{what} {path}: cannot create {parent}: {err.strerror}') from None
-    if not os.access(parent, os.W_OK):
-        raise CliError(f'{what} {path}: {parent} is not writable')
+        raise CliError(f'{what} {path}: cannot create {directory}: {err.strerror}') from None
+    if not os.access(directory, os.W_OK):
+        raise CliError(f'{what} {path}: {directory} is not writable')
 
 
 def _plot_path(path: str | None, what: str = '--plot') -> str | None:
@@ -226,13 +231,7 @@ def _plot_path(path: str | None, what: str = '--plot') -> str | None:
 
 def _output_dir(path: str, what: str) -> str:
     """Create an output directory now, so that a bad path fails before the work."""
-    import os
-    try:
-        os.makedirs(path, exist_ok=True)
-    except OSError as err:
-        raise CliError(f'{what} {path}: cannot create it: {err.strerror}') from None
-    if not os.access(path, os.W_OK):
-        raise CliError(f'{what} {path}: not writable')
+    _writable_dir(path, what, path)
     return path
 
 

@@ -277,7 +277,8 @@ def test_bad_output_paths_fail_before_any_work_in_one_line(tmp_path, cwru_bag):
         (['analyze', str(cwru_bag), '--plot', str(tmp_path / 'a')], 'no file extension'),
         (['import-cwru', str(DATA / 'IR007_0_excerpt.mat'), '--out', str(tmp_path / 'exists')],
          'already exists'),
-        (['reproduce', '--quick', '--out', '/proc/no/such/dir'], 'cannot create it'),
+        (['reproduce', '--quick', '--out', '/proc/no/such/dir'],
+         'cannot create /proc/no/such/dir'),
     ]
     for args, fragment in cases:
         out = bearing_sim(*args)
