@@ -16,7 +16,9 @@ docs/DISTRIBUTED.md):
   ``stale_timeout_s``) and is back to OK after the restore;
 * the stream is reliable with keep-last 100 (10 s of batches): a 5 s outage is repaired by
   DDS after the restore, so the bag has *no* gap at all — every batch published during the cut
-  arrives late, and every batch published after the restore is there.
+  arrives late, and every batch published after the restore is there;
+* a 14 s cut outlasts that history: one stamp gap (the oldest ~4 s of the cut), contiguous
+  after it, reported by the analyzer as a window reset.
 
 Needs root and ``ip netns``; skipped with the reason otherwise.
 """
@@ -232,3 +234,64 @@ def test_sim_and_analyzer_on_two_hosts_survive_a_link_cut(hosts, processes, tmp_
     analysed = counts['batches'] - int({kv.key: kv.value for kv in before.values}['batches'])
     received = int(np.sum((log_times >= t_before) & (log_times < t_after)))
     assert abs(analysed - received) <= 3, (analysed, received)
+
+
+LONG_CUT_S = 14.0        # longer than the 10 s (100 batches) both ends keep
+
+
+def test_a_cut_longer_than_the_history_leaves_one_gap_and_nothing_after_it_lost(
+        hosts, processes, tmp_path):
+    # What a 5 s cut does not show: when the outage outlasts the writer's keep-last 100, DDS
+    # can repair only the newest 10 s. The bag then has exactly one stamp gap (the oldest
+    # batches of the cut), everything after it is contiguous, and the analyzer reports the
+    # gap as a window reset instead of splicing across it.
+    out = tmp_path / 'bag'
+    analyzer = _start_in(processes, hosts.b, 'bearing_sim_ros.nodes.envelope_analyzer',
+                         'analyzer')
+    recorder = _start_in(processes, hosts.b, 'bearing_sim_ros.nodes.recorder', 'recorder',
+                         '-p', f'output:={out}', '-p', 'discovery_period:=0.2')
+    assert wait_for_log(processes, recorder, 'recording', 30), processes.log_of(recorder)
+    sim = _start_in(processes, hosts.a, 'bearing_sim_ros.nodes.bearing_sim', 'sim')
+    assert wait_for_log(processes, analyzer, 'STALE -> OK', 45), (
+        processes.log_of(analyzer) + processes.log_of(sim))
+    time.sleep(2.0)
+    hosts.link('down')
+    down_ns = time.time_ns()
+    time.sleep(LONG_CUT_S)
+    up_ns = time.time_ns()
+    hosts.link('up')
+    time.sleep(8.0)
+    sim_stop_ns = time.time_ns()
+    assert processes.stop(sim) == 0, processes.log_of(sim)
+    time.sleep(2.0)
+    assert processes.stop(recorder) == 0, processes.log_of(recorder)
+    processes.stop(analyzer)
+
+    bag = BagReader(out)
+    accel = list(bag.messages([ACCEL]))
+    stamps = np.array([(lambda h: h.sec * 10**9 + h.nanosec)(_deserialize(m, m.type).header.stamp)
+                       for m in accel])
+    sent = np.array([m.publish_time for m in accel])
+    steps = np.diff(stamps)
+    gaps = np.flatnonzero(steps != BATCH_NS)
+    assert len(gaps) == 1, [(int(i), int(steps[i])) for i in gaps]
+    (g,) = gaps
+    missing = int(steps[g] // BATCH_NS) - 1
+    assert steps[g] % BATCH_NS == 0
+    # The lost batches are the oldest of the cut: its length minus the 10 s kept (about 40
+    # here), give or take a second or two of timing at either end.
+    assert 10 <= missing <= 70, missing
+    assert sent[g] < down_ns + 10**9                     # last batch before the gap: pre-cut
+    assert down_ns < sent[g + 1] < up_ns                 # first after it: kept and repaired
+    # Nothing published after the restore is lost: the stamps run on to the sim's stop.
+    assert np.sum(sent > up_ns) >= 0.8 * (sim_stop_ns - up_ns) / BATCH_NS
+    diags = [(m.log_time, _deserialize(m, m.type)) for m in bag.messages(['/diagnostics'])]
+    inputs = [(t, s.message) for t, arr in diags for s in arr.status
+              if s.name.endswith('envelope_analyzer: input')]
+    gap_reports = [m for t, m in inputs if m.startswith('window reset (gap)')]
+    after = [m for t, m in inputs if up_ns + 3_000_000_000 < t < sim_stop_ns]
+    print(f'long cut: {LONG_CUT_S:g} s, {len(accel)} batches recorded, one gap of {missing} '
+          f'batches ({missing / 10:.1f} s), first batch after it sent '
+          f'{(sent[g + 1] - down_ns) / 1e9:.1f} s into the cut; analyzer: {gap_reports[:1]}')
+    assert len(gap_reports) == 1, [m for _, m in inputs[-5:]]
+    assert after and all(m.startswith('receiving') for m in after), after
