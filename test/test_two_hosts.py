@@ -6,8 +6,8 @@ The test builds two network namespaces joined by a veth pair (10.200.x.y/30, add
 exist only inside these namespaces), runs ``bearing_sim`` in namespace A and
 ``envelope_analyzer`` + ``recorder`` in namespace B with the run's ROS_DOMAIN_ID and
 ``ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET`` (plain Fast DDS multicast discovery over the veth; no
-static peers, no XML profile), cuts the link for 5 s and restores it. What it shows (see
-docs/DISTRIBUTED.md):
+static peers, no XML profile), cuts the link for 5 s (a second test: 14 s) and restores it.
+What it shows (see docs/DISTRIBUTED.md):
 
 * DDS discovery crosses the namespaces, and the data really travels over the veth: during the
   cut nothing arrives in B (so Fast DDS shared memory does not short-cut the namespaces,
