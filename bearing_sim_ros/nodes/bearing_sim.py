@@ -41,7 +41,7 @@ from bearing_sim_ros.bag.simstream import (
 from bearing_sim_ros.model import BearingSimulator, ParameterError
 from bearing_sim_ros.model.params import SPEC_BY_NAME, SPECS
 from bearing_sim_ros.nodes.descriptors import descriptor
-from bearing_sim_ros.nodes.graph import extra_publishers_hint
+from bearing_sim_ros.nodes.graph import publishers_on
 from bearing_sim_ros.nodes.runtime import exit_if_help, spin_nodes
 
 STREAM_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
@@ -205,7 +205,7 @@ class BearingSimNode(Node):
         p50, p99 = lags[len(lags) // 2], lags[min(len(lags) - 1, int(0.99 * len(lags)))]
         behind = self.sim.samples_produced - self._samples_due()
         message = 'real time' if self.overruns == 0 else f'{self.overruns} overruns'
-        shared = extra_publishers_hint(self, ACCEL_TOPIC)
+        publishers, shared = publishers_on(self, ACCEL_TOPIC)
         if shared:
             message = f'{message}; {shared}'
             self.get_logger().warn(shared, throttle_duration_sec=10.0)
@@ -223,8 +223,7 @@ class BearingSimNode(Node):
                     KeyValue(key='lag_p99_ms', value=f'{p99 * 1e3:.3f}'),
                     KeyValue(key='samples_ahead', value=str(behind)),
                     KeyValue(key='time_scale', value=f'{self.time_scale:g}'),
-                    KeyValue(key='accel_publishers', value=str(
-                        self.count_publishers(ACCEL_TOPIC)))])
+                    KeyValue(key='accel_publishers', value=str(publishers))])
         array = DiagnosticArray(status=[status])
         array.header.stamp = self.get_clock().now().to_msg()
         self.pub_diag.publish(array)

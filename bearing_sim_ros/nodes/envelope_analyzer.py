@@ -40,7 +40,7 @@ from bearing_sim_ros.dsp.frequencies import MODE_LABELS, MODES
 from bearing_sim_ros.dsp.streaming import StreamingAnalyzer, WindowResult
 from bearing_sim_ros.model.params import ParameterError
 from bearing_sim_ros.nodes.descriptors import descriptor
-from bearing_sim_ros.nodes.graph import extra_publishers_hint
+from bearing_sim_ros.nodes.graph import publishers_on
 from bearing_sim_ros.nodes.runtime import exit_if_help
 
 LEVELS = (DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR)
@@ -262,7 +262,7 @@ class EnvelopeAnalyzer(Node):
             self._last_levels[m] = st.level
 
     def _on_timer(self) -> None:
-        self._shared_hint = extra_publishers_hint(self, 'vibration/accel')
+        _, self._shared_hint = publishers_on(self, 'vibration/accel')
         idle = time.monotonic() - self._last_input
         if idle <= self._params['stale_timeout_s']:
             return

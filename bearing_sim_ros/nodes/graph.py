@@ -16,8 +16,8 @@ from collections import Counter
 from rclpy.node import Node
 
 
-def extra_publishers_hint(node: Node, topic: str) -> str | None:
-    """Describe the publishers of ``topic`` if there is more than one, else None.
+def publishers_on(node: Node, topic: str) -> tuple[int, str | None]:
+    """Count the publishers of ``topic``; describe them if there is more than one.
 
     Parameters
     ----------
@@ -25,14 +25,21 @@ def extra_publishers_hint(node: Node, topic: str) -> str | None:
         The node asking (``topic`` is resolved in its namespace).
     topic : str
         Topic name, e.g. ``'vibration/accel'``.
+
+    Returns
+    -------
+    count : int
+        Publishers in the graph, this node's own included.
+    hint : str or None
+        Who they are and what to change, or None for at most one publisher.
     """
     resolved = node.resolve_topic_name(topic)
     infos = node.get_publishers_info_by_topic(resolved)
     if len(infos) <= 1:
-        return None
+        return len(infos), None
     nodes = Counter(f'{i.node_namespace.rstrip("/")}/{i.node_name}' for i in infos)
     names = ', '.join(name if n == 1 else f'{name} x{n}' for name, n in sorted(nodes.items()))
     # (a node killed a moment ago stays in the graph until its DDS lease ends: hence "if")
-    return (f'{len(infos)} publishers on {resolved} ({names}): if they all run, their '
-            'batches interleave; give each bearing its own namespace '
-            '(--ros-args -r __ns:=/line1/pump1) or ROS_DOMAIN_ID')
+    return len(infos), (f'{len(infos)} publishers on {resolved} ({names}): if they all run, '
+                        'their batches interleave; give each bearing its own namespace '
+                        '(--ros-args -r __ns:=/line1/pump1) or ROS_DOMAIN_ID')
