@@ -254,17 +254,14 @@ def cmd_simulate(args) -> int:
 
 def cmd_import_cwru(args) -> int:
     """Convert a CWRU .mat file into a bag in the vibration/accel layout."""
+    from bearing_sim_ros.bag.__main__ import import_options
     from bearing_sim_ros.bag.cwru import import_cwru
     from bearing_sim_ros.bag.errors import BagError
 
     _existing(args.mat, 'FILE.mat')
     _new_bag(args.out, '--out')
     try:
-        rec = import_cwru(args.mat, args.out, channel=args.channel, record=args.record,
-                          rpm=args.rpm, sample_rate=args.sample_rate,
-                          batch_size=args.batch_size, namespace=args.namespace,
-                          frame_id=args.frame_id, start_ns=int(round(args.start_time * 1e9)),
-                          bearing=args.bearing)
+        rec = import_cwru(args.mat, args.out, **import_options(args))
     except (BagError, ValueError) as err:
         raise CliError(str(err)) from None
     print(f'imported CWRU record {rec.record} ({rec.variable}, {len(rec.accel_g)} samples at '
@@ -352,16 +349,6 @@ def _positive(text: str) -> float:
     return value
 
 
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f'{text!r} is not a whole number') from None
-    if value <= 0:
-        raise argparse.ArgumentTypeError(f'{text} must be > 0')
-    return value
-
-
 def _add_scenario_arguments(parser: argparse.ArgumentParser, config_required: bool) -> None:
     """``--config`` and ``--set``, as read by :func:`scenario`."""
     default = '' if config_required else f' (default: the packaged {DEMO_SCENARIO} scenario)'
@@ -374,6 +361,8 @@ def _add_scenario_arguments(parser: argparse.ArgumentParser, config_required: bo
 
 def build_parser() -> argparse.ArgumentParser:
     """Build the argument parser of ``bearing-sim``."""
+    from bearing_sim_ros.bag.__main__ import add_import_options
+
     parser = argparse.ArgumentParser(prog='bearing-sim', description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest='command', required=True)
     run = sub.add_parser('run', help='simulate on ROS 2 in real time, analyse, print alarms',
@@ -398,21 +387,7 @@ def build_parser() -> argparse.ArgumentParser:
                          description=cmd_import_cwru.__doc__)
     imp.add_argument('mat', metavar='FILE.mat')
     imp.add_argument('--out', required=True, metavar='BAG', help='bag directory to create')
-    imp.add_argument('--channel', default='DE', choices=['DE', 'FE', 'BA'])
-    imp.add_argument('--rpm', type=_positive, default=None,
-                     help="motor speed (default: the file's XnnnRPM)")
-    imp.add_argument('--sample-rate', type=int, default=None, metavar='HZ',
-                     help='default 12000 (48000 for the normal baseline records 97-100)')
-    imp.add_argument('--bearing', default='6205', choices=['6205', '6203'],
-                     help='geometry stored in the bag: 6205 (drive end, default) or 6203 '
-                     '(fan end; for the FE channel and fan-end fault records)')
-    imp.add_argument('--namespace', default='/', help='topic namespace, e.g. /line3/pump7')
-    imp.add_argument('--record', default=None, help='record number if the file has several')
-    imp.add_argument('--batch-size', type=_positive_int, default=None,
-                     help='samples per message (default: sample rate / 10)')
-    imp.add_argument('--frame-id', default='bearing_housing')
-    imp.add_argument('--start-time', type=float, default=0.0, metavar='S',
-                     help='stamp of sample 0, s (CWRU files carry no clock)')
+    add_import_options(imp)
     imp.set_defaults(func=cmd_import_cwru)
 
     ana = sub.add_parser('analyze', help='envelope analysis of a bag offline: verdict per mode',

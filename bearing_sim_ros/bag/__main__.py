@@ -61,12 +61,46 @@ def _reindex(args) -> int:
     return 0
 
 
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'{text!r} is not a whole number') from None
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f'{text} must be > 0')
+    return value
+
+
+def add_import_options(parser: argparse.ArgumentParser) -> None:
+    """Add the options of ``import-cwru`` (here and in ``bearing-sim import-cwru``)."""
+    parser.add_argument('--channel', default='DE', choices=['DE', 'FE', 'BA'])
+    parser.add_argument('--record', default=None, help='record number if the file has several')
+    parser.add_argument('--rpm', type=float, default=None,
+                        help="motor speed (default: the file's XnnnRPM)")
+    parser.add_argument('--sample-rate', type=int, default=None, metavar='HZ',
+                        help='default 12000 (48000 for the normal baseline records 97-100)')
+    parser.add_argument('--bearing', default='6205', choices=['6205', '6203'],
+                        help='geometry stored in the bag: 6205 (drive end, default) or 6203 '
+                        '(fan end; for the FE channel and fan-end fault records)')
+    parser.add_argument('--namespace', default='/', help='topic namespace, e.g. /line3/pump7')
+    parser.add_argument('--batch-size', type=_positive_int, default=None,
+                        help='samples per message (default: sample rate / 10)')
+    parser.add_argument('--frame-id', default='bearing_housing')
+    parser.add_argument('--start-time', type=float, default=0.0, metavar='S',
+                        help='stamp of sample 0, s (CWRU files carry no clock)')
+
+
+def import_options(args: argparse.Namespace) -> dict:
+    """Keyword arguments of :func:`~.cwru.import_cwru` from :func:`add_import_options`."""
+    return {'channel': args.channel, 'record': args.record, 'rpm': args.rpm,
+            'sample_rate': args.sample_rate, 'batch_size': args.batch_size,
+            'namespace': args.namespace, 'frame_id': args.frame_id,
+            'start_ns': int(round(args.start_time * 1e9)), 'bearing': args.bearing}
+
+
 def _import_cwru(args) -> int:
     from .cwru import import_cwru
-    rec = import_cwru(args.mat, args.out, channel=args.channel, record=args.record,
-                      rpm=args.rpm, sample_rate=args.sample_rate, batch_size=args.batch_size,
-                      namespace=args.namespace, frame_id=args.frame_id,
-                      start_ns=int(round(args.start_time * 1e9)), bearing=args.bearing)
+    rec = import_cwru(args.mat, args.out, **import_options(args))
     print(f'imported CWRU record {rec.record} ({rec.variable}, {len(rec.accel_g)} samples at '
           f'{rec.sample_rate} Hz [{rec.sample_rate_source}], {rec.rpm:g} rpm '
           f'[{rec.rpm_source}]) into {args.out}')
@@ -74,7 +108,7 @@ def _import_cwru(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """Return the argument parser (also used by the ``bearing-sim`` CLI)."""
+    """Return the argument parser (``bearing-sim`` shares :func:`add_import_options`)."""
     parser = argparse.ArgumentParser(prog='python -m bearing_sim_ros.bag',
                                      description='Inspect, recover and import rosbag2 MCAP '
                                                  'bags of bearing_sim_ros.')
@@ -92,16 +126,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser('import-cwru', help='convert a CWRU .mat file into a bag')
     p.add_argument('mat')
     p.add_argument('out', help='bag directory to create')
-    p.add_argument('--channel', default='DE', choices=['DE', 'FE', 'BA'])
-    p.add_argument('--record', default=None, help='record number if the file has several')
-    p.add_argument('--rpm', type=float, default=None, help='motor speed (overrides XnnnRPM)')
-    p.add_argument('--sample-rate', type=int, default=None,
-                   help='Hz; default 12000, 48000 for the normal baseline records 97-100')
-    p.add_argument('--batch-size', type=int, default=None, help='samples per message')
-    p.add_argument('--namespace', default='/', help='topic namespace, e.g. /line3/pump7')
-    p.add_argument('--frame-id', default='bearing_housing')
-    p.add_argument('--start-time', type=float, default=0.0, help='stamp of sample 0, s')
-    p.add_argument('--bearing', default='6205', choices=['6205', '6203'])
+    add_import_options(p)
     p.set_defaults(func=_import_cwru)
     return parser
 
