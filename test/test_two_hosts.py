@@ -138,8 +138,8 @@ def _deserialize(msg, type_name: str):
     return deserialize_message(msg.data, import_message(type_name))
 
 
-def test_sim_and_analyzer_on_two_hosts_survive_a_link_cut(hosts, processes, tmp_path):
-    out = tmp_path / 'bag'
+def _start_pipeline(processes, hosts: TwoHosts, out):
+    """Analyzer + recorder in B, then the sim in A; return them once data has crossed."""
     analyzer = _start_in(processes, hosts.b, 'bearing_sim_ros.nodes.envelope_analyzer',
                          'analyzer')
     recorder = _start_in(processes, hosts.b, 'bearing_sim_ros.nodes.recorder', 'recorder',
@@ -150,6 +150,30 @@ def test_sim_and_analyzer_on_two_hosts_survive_a_link_cut(hosts, processes, tmp_
     assert wait_for_log(processes, analyzer, 'STALE -> OK', 45), (
         'no vibration/accel reached namespace B:\n' + processes.log_of(analyzer)
         + processes.log_of(sim))
+    return analyzer, recorder, sim
+
+
+def _stop_pipeline(processes, analyzer, recorder, sim) -> int:
+    """Stop the sim first (the recorder gets its last batch), then the others.
+
+    Returns the wall-clock time (ns) at which the sim was told to stop.
+    """
+    sim_stop_ns = time.time_ns()
+    assert processes.stop(sim) == 0, processes.log_of(sim)
+    time.sleep(2.0)
+    assert processes.stop(recorder) == 0, processes.log_of(recorder)
+    processes.stop(analyzer)
+    return sim_stop_ns
+
+
+def _stamp_ns(msg) -> int:
+    stamp = _deserialize(msg, msg.type).header.stamp
+    return stamp.sec * 10**9 + stamp.nanosec
+
+
+def test_sim_and_analyzer_on_two_hosts_survive_a_link_cut(hosts, processes, tmp_path):
+    out = tmp_path / 'bag'
+    analyzer, recorder, sim = _start_pipeline(processes, hosts, out)
     time.sleep(3.0)
 
     # The cut's bounds are taken around the ``ip`` calls so that they hold whatever the calls
@@ -163,18 +187,13 @@ def test_sim_and_analyzer_on_two_hosts_survive_a_link_cut(hosts, processes, tmp_
     restore_ns = time.time_ns()
     time.sleep(10.0)                       # repair of the backlog, then a stretch after it
 
-    sim_stop_ns = time.time_ns()
-    assert processes.stop(sim) == 0, processes.log_of(sim)
-    time.sleep(2.0)
-    assert processes.stop(recorder) == 0, processes.log_of(recorder)
-    processes.stop(analyzer)
+    sim_stop_ns = _stop_pipeline(processes, analyzer, recorder, sim)
     assert wait_for_exit(recorder, 5) == 0
 
     bag = BagReader(out)
     accel = list(bag.messages([ACCEL]))
     diags = [(m.log_time, _deserialize(m, m.type)) for m in bag.messages(['/diagnostics'])]
-    headers = [_deserialize(m, m.type).header.stamp for m in accel]
-    stamps = np.array([h.sec * 10**9 + h.nanosec for h in headers])
+    stamps = np.array([_stamp_ns(m) for m in accel])
     log_times = np.array([m.log_time for m in accel])
     sent = np.array([m.publish_time for m in accel])
     seq = np.array([m.sequence for m in accel])
@@ -246,14 +265,7 @@ def test_a_cut_longer_than_the_history_leaves_one_gap_and_nothing_after_it_lost(
     # batches of the cut), everything after it is contiguous, and the analyzer reports the
     # gap as a window reset instead of splicing across it.
     out = tmp_path / 'bag'
-    analyzer = _start_in(processes, hosts.b, 'bearing_sim_ros.nodes.envelope_analyzer',
-                         'analyzer')
-    recorder = _start_in(processes, hosts.b, 'bearing_sim_ros.nodes.recorder', 'recorder',
-                         '-p', f'output:={out}', '-p', 'discovery_period:=0.2')
-    assert wait_for_log(processes, recorder, 'recording', 30), processes.log_of(recorder)
-    sim = _start_in(processes, hosts.a, 'bearing_sim_ros.nodes.bearing_sim', 'sim')
-    assert wait_for_log(processes, analyzer, 'STALE -> OK', 45), (
-        processes.log_of(analyzer) + processes.log_of(sim))
+    analyzer, recorder, sim = _start_pipeline(processes, hosts, out)
     time.sleep(2.0)
     hosts.link('down')
     down_ns = time.time_ns()
@@ -261,16 +273,11 @@ def test_a_cut_longer_than_the_history_leaves_one_gap_and_nothing_after_it_lost(
     up_ns = time.time_ns()
     hosts.link('up')
     time.sleep(8.0)
-    sim_stop_ns = time.time_ns()
-    assert processes.stop(sim) == 0, processes.log_of(sim)
-    time.sleep(2.0)
-    assert processes.stop(recorder) == 0, processes.log_of(recorder)
-    processes.stop(analyzer)
+    sim_stop_ns = _stop_pipeline(processes, analyzer, recorder, sim)
 
     bag = BagReader(out)
     accel = list(bag.messages([ACCEL]))
-    stamps = np.array([(lambda h: h.sec * 10**9 + h.nanosec)(_deserialize(m, m.type).header.stamp)
-                       for m in accel])
+    stamps = np.array([_stamp_ns(m) for m in accel])
     sent = np.array([m.publish_time for m in accel])
     steps = np.diff(stamps)
     gaps = np.flatnonzero(steps != BATCH_NS)
