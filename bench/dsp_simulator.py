@@ -5,17 +5,21 @@
 At each operating point of ``test/test_dsp_simulator.py``: 6 s with a 0.1778 mm outer-race and
 inner-race defect (first window at which the defect's mode reached ERROR, 1-based, and whether
 any other mode left OK), then 60 s healthy (maximum fundamental SNR over all modes and windows,
-WARN-candidate mode-windows, the longest run of consecutive candidates). Default analyzer
-parameters, model defaults.
+WARN-candidate mode-windows, the longest run of consecutive candidates). Then three checks
+quoted in the README and docs/DSP.md: the README's heavy-load scenario (800 N, 1750 rpm, outer
+race) for 3 s at seeds 1-5; a simulated ball defect for 10 s; and the synthetic fault signals
+of ``bearing_sim_ros.dsp.synthetic`` (4 s, 20 seeds per mode). Default analyzer parameters,
+model defaults.
 
     .venv/bin/python bench/dsp_simulator.py
 """
 
 import numpy as np
 
-from bearing_sim_ros.dsp.detection import ERROR, OK
+from bearing_sim_ros.dsp.detection import ERROR, LEVEL_NAMES, OK
 from bearing_sim_ros.dsp.frequencies import MODES
 from bearing_sim_ros.dsp.streaming import analyse_record
+from bearing_sim_ros.dsp.synthetic import fault_signal
 from bearing_sim_ros.model import BearingSimulator
 
 POINTS = [(1750.0, 450.0), (1797.0, 800.0), (1200.0, 450.0), (3000.0, 200.0),
@@ -23,12 +27,15 @@ POINTS = [(1750.0, 450.0), (1797.0, 800.0), (1200.0, 450.0), (3000.0, 200.0),
           (1200.0, 3000.0)]
 
 
-def windows_of(location: str, rpm: float, load: float, seconds: float):
+def analysed(location: str, rpm: float, load: float, seconds: float, seed: int = 0):
     sim = BearingSimulator({'shaft_speed_rpm': rpm, 'radial_load': load,
-                            'defect.location': location})
-    windows, _ = analyse_record(sim.step(int(seconds * sim.sample_rate)), sim.sample_rate,
-                                sim.shaft_hz)
-    return windows
+                            'defect.location': location, 'seed': seed})
+    return analyse_record(sim.step(int(seconds * sim.sample_rate)), sim.sample_rate,
+                          sim.shaft_hz)
+
+
+def windows_of(location: str, rpm: float, load: float, seconds: float):
+    return analysed(location, rpm, load, seconds)[0]
 
 
 def first_error(windows, mode: str) -> str:
@@ -63,6 +70,34 @@ def main() -> None:
         print(f'| {rpm:g} / {load:g} | {outer} | {inner} | {snr.max():.1f} dB | '
               f'{int(flags.sum())} | {longest_run(flags)} |')
     print(f'\nhealthy: {candidates} WARN-candidate mode-windows of {total}')
+
+    print('\nheavy load, outer race, 1750 rpm / 800 N, 3 s (5 windows):')
+    for seed in range(1, 6):
+        windows, analyzer = analysed('outer', 1750.0, 800.0, 3.0, seed)
+        print(f'  seed {seed}: outer {LEVEL_NAMES[analyzer.levels["outer"]]}, last window '
+              f'fundamental SNR {windows[-1].detections["outer"].snr_db:.1f} dB, band '
+              f'kurtosis max {max(w.band.kurtosis for w in windows):.1f}')
+
+    windows, analyzer = analysed('ball', 1750.0, 450.0, 10.0)
+    ball = windows[-1].detections['ball']
+    print(f'\nball defect, 1750 rpm / 450 N, 10 s: levels '
+          f'{ {m: LEVEL_NAMES[v] for m, v in analyzer.levels.items()} }, last window 2xBSF '
+          f'{ball.peak_hz:.1f} Hz at {ball.snr_db:.1f} dB, {ball.detected_harmonics} harmonics')
+
+    print('\nsynthetic fault signals, 1750 rpm, 4 s, seeds 0-19 (final level >= WARN on the '
+          'mode / candidate windows / false alarms on other modes):')
+    for mode in ('outer', 'inner', 'ball', 'cage', 'none'):
+        found = cand = false = 0
+        for seed in range(20):
+            x = fault_signal(mode, 12000.0, 4.0, 1750.0 / 60, impulse_amplitude=1.0,
+                             noise_std=0.5, seed=seed)
+            windows, analyzer = analyse_record(np.column_stack([0.3 * x, x]), 12000.0,
+                                               1750.0 / 60)
+            if mode != 'none':
+                found += analyzer.levels[mode] > OK
+                cand += sum(w.detections[mode].level > OK for w in windows)
+            false += sum(v > OK for m, v in analyzer.levels.items() if m != mode)
+        print(f'  {mode:<5} {found}/20 / {cand} / {false}')
 
 
 if __name__ == '__main__':
