@@ -120,7 +120,7 @@ def test_cross_field_rules_of_the_simulator(d, big_d, z, width, land):
     assert p['bearing.ball_diameter'] < 0.5 * p['bearing.pitch_diameter']
     assert p['bearing.ball_count'] * d < math.pi * big_d
     assert 0 < p['defect.width'] < d
-    assert p['bearing.cage_land_radius'] > 0.5 * big_d
+    assert 0.5 * big_d < p['bearing.cage_land_radius'] <= 0.5 * (big_d + d)
 
 
 @FUZZ

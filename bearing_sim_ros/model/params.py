@@ -301,10 +301,14 @@ def _check_consistency(p: Mapping[str, Any]) -> None:
                              f'{p["bearing.cage_pocket_clearance"]:g} m is not below the gap '
                              f'between neighbouring balls on the pitch circle ({gap:g} m: '
                              'pi D / z - d), or the balls would overlap')
-    if p['bearing.cage_land_radius'] <= 0.5 * big_d:
+    land, pitch_radius, groove = p['bearing.cage_land_radius'], 0.5 * big_d, 0.5 * (big_d + d)
+    if not pitch_radius < land <= groove:
+        # An outer-ring guided cage runs on the outer ring's shoulder, which lies between the
+        # pitch circle and the bottom of the outer groove.
         raise ParameterError('bearing.cage_land_radius',
-                             f'{p["bearing.cage_land_radius"]:g} m must exceed the pitch radius '
-                             f'{0.5 * big_d:g} m (outer-race guided cage)')
+                             f"{land:g} m is not on the outer ring's shoulder: allowed "
+                             f'({pitch_radius:g}, {groove:g}] m, between the pitch radius and '
+                             'the outer groove bottom (outer-ring guided cage)')
 
 
 def node_key_matches(key: str, node: str = 'bearing_sim') -> bool:

@@ -14,6 +14,7 @@ calls, so N calls of k samples are bit-identical to one call of N*k.
 from __future__ import annotations
 
 from collections.abc import Mapping
+import copy
 from dataclasses import dataclass
 import math
 from typing import Any
@@ -32,6 +33,21 @@ RK4_STABILITY = 2.5
 
 SETTLE_SECONDS = 0.05
 """Model time run before the first sample (start-up transient, see :meth:`_settle`)."""
+
+DIVERGED_ACCEL = 1e6
+"""|reading| above which the integration has failed, m/s^2: 100 000 g is beyond any bearing and
+any accelerometer, so such a sample can only be a blown-up step."""
+
+STATIC_STRESS_LIMIT = 4.2e9
+"""Largest Hertz contact pressure at rest, Pa: ISO 76 defines a ball bearing's static load
+rating C0 by 4200 MPa at the most loaded contact, where the races start to dent for good."""
+
+
+class ModelDivergedError(RuntimeError):
+    """The integration produced a non-finite or impossible state; nothing of it was returned.
+
+    The message names the parameters in force (those that differ from the defaults).
+    """
 
 ANTI_ALIAS_PASS = 0.42
 ANTI_ALIAS_STOP = 0.5
@@ -171,6 +187,7 @@ class BearingSimulator:
         self._aa_state = np.zeros((kernel.N_OUT, self._aa_sos.shape[0], 2))
         self._excitation = Excitation(p['seed'], g.ball_count, self.sample_rate)
         self.defect: defect_mod.DefectShape | None = None
+        self._diverged = ''
         self._configure(p)
         op = self.operating_point
         xs, ys, zs = op.displacement
@@ -224,7 +241,16 @@ class BearingSimulator:
         """Simulate ``n`` samples and return the reading with model internals."""
         if n < 0:
             raise ValueError(f'n: number of samples must be >= 0, got {n}')
+        if self._diverged:
+            raise ModelDivergedError(self._diverged)
         out, aux, impacts = self._run(n)
+        if not _sound(out, self._state):
+            # The integrator checks its own output: a blown-up step never reaches a reader.
+            # The state is lost, so the simulator stays stopped.
+            self._diverged = (f'the model diverged between samples {self._sample} and '
+                              f'{self._sample + n} with {changed_parameters(self.params)} '
+                              f'(solver.substeps={self.substeps}); nothing of it was returned')
+            raise ModelDivergedError(self._diverged)
         first = self._sample
         impacts = np.sort(impacts) + first
         self._sample += n
@@ -247,7 +273,12 @@ class BearingSimulator:
         return self._checked(changes)[0]
 
     def _checked(self, changes: Mapping[str, Any]) -> tuple[dict[str, Any], OperatingPoint]:
-        """Return the parameter set after ``changes`` and its operating point (or raise)."""
+        """Return the parameter set after ``changes`` and its operating point (or raise).
+
+        Besides the schema and the operating point, the change is tried: a copy of the
+        simulator runs :data:`SETTLE_SECONDS` with it, so a change the integrator cannot
+        follow is refused here rather than found in the stream.
+        """
         new = validate(dict(changes), base=self.params)
         for name in changes:
             spec = SPEC_BY_NAME[name]
@@ -255,7 +286,12 @@ class BearingSimulator:
                 live = ', '.join(s.name for s in SPEC_BY_NAME.values() if s.live)
                 raise ParameterError(name, 'is fixed for the life of a simulator (create a new '
                                            f'one to change it); live parameters are: {live}')
-        return new, self._operating_point(new, new['shaft_speed_rpm'] * 2.0 * math.pi / 60.0)
+        op = self._operating_point(new, new['shaft_speed_rpm'] * 2.0 * math.pi / 60.0)
+        if any(SPEC_BY_NAME[k].live and new[k] != self.params[k] for k in changes):
+            trial = copy.deepcopy(self)
+            trial._configure(new, op)
+            trial._try(SETTLE_SECONDS, new, changes)
+        return new, op
 
     def update(self, changes: Mapping[str, Any]) -> None:
         """Change live parameters (speed, load, defect, excitation, noise) between calls.
@@ -299,7 +335,17 @@ class BearingSimulator:
         The quasi-static start has no velocity, so shaft and housing rattle for a few ms
         before they settle on their steady orbit; the stream should begin in steady state.
         """
-        self._run(int(round(seconds * self.sample_rate)))
+        self._try(seconds, self.params, self.params)
+
+    def _try(self, seconds: float, p: Mapping[str, Any], changes: Mapping[str, Any]) -> None:
+        """Run ``seconds`` of model time, output discarded; refuse ``p`` if it blows up."""
+        out, _, _ = self._run(int(round(seconds * self.sample_rate)))
+        if not _sound(out, self._state):
+            names = ', '.join(changes) if changes is not p else 'these parameters'
+            raise ParameterError(
+                'solver.substeps', f'the model diverges within {seconds * 1e3:g} ms with '
+                f'{changed_parameters(p)}: {self.substeps} RK4 steps per sample are too few '
+                f'for {names}; use more solver.substeps or milder values')
 
     def _configure(self, p: Mapping[str, Any], op: OperatingPoint | None = None) -> None:
         """Fill the kernel's parameter vector at the operating point (solved if not given)."""
@@ -425,18 +471,31 @@ class BearingSimulator:
         w_c = optimize.brentq(torque_balance, 0.0, w_c0, xtol=1e-14, rtol=1e-15) \
             if torque_balance(0.0) > 0.0 else 0.0
         semi_i, semi_o = ci.semi_axes(q_max), co.semi_axes(q_max)
+        _check_static_stress(load, axial, q_max, semi_i, semi_o)
         roughness = averaged_roughness(p['surface.race_roughness_ra'],
                                        p['surface.ball_roughness_ra'],
                                        p['surface.correlation_length'], semi_i, semi_o, u)
         half_width = 0.5 * (semi_i[0] + semi_o[0])
         housing_xy = (0.0, -load / p['housing.stiffness'])
-        stiffest = self._stiffest_rate(p, layout, xyz, c_contact, inertia, slope, q_sum)
+        drag_rate = (drag.linear + 2.0 * drag.quadratic * w_c0) / inertia
+        stiffest = self._stiffest_rate(p, layout, xyz, c_contact, inertia, slope, q_sum,
+                                       drag_rate)
+        # The shaft also carries its unbalance and misalignment forces: the contacts are
+        # stiffest at the peak of their sum, so the step must hold there too.
+        peak = (load + p['bearing.shaft_mass'] * p['shaft.unbalance_grade'] * 1e-3 * w_s
+                + p['shaft.misalignment_force'])
+        if peak > 1.05 * load:
+            xyz_peak, loads_peak, _ = static_equilibrium(layout, peak, axial)
+            stiffest = max(stiffest, self._stiffest_rate(p, layout, xyz_peak, c_contact,
+                                                         inertia, slope,
+                                                         float(loads_peak.sum()), drag_rate))
         worst = stiffest * self.dt
         if worst > RK4_STABILITY:
             raise ParameterError('solver.substeps',
                                  f'{self.substeps} RK4 steps per sample are too few for the '
                                  f'stiffest mode at radial_load {load:g} N (contact stiffness '
-                                 'and film damping, bearing.structural_damping, housing.*: '
+                                 'and film damping, bearing.structural_damping, housing.*, '
+                                 "the cage's drag, shaft.* forces: "
                                  f'|lambda dt| = {worst:.2f} > {RK4_STABILITY}); use at least '
                                  f'{math.ceil(self.substeps * worst / RK4_STABILITY)}, or a '
                                  'lighter load or less damping')
@@ -451,12 +510,14 @@ class BearingSimulator:
                               p['bearing.structural_damping'] + c_contact, c_contact, u, w_c0,
                               w_c, inertia, drag, roughness, half_width, stiffest)
 
-    def _stiffest_rate(self, p, layout, xyz, c_contact, inertia, slope, q_sum) -> float:
+    def _stiffest_rate(self, p, layout, xyz, c_contact, inertia, slope, q_sum,
+                       drag_rate) -> float:
         """Largest |eigenvalue| of the model linearised at the static point, 1/s.
 
         Translational: shaft (radial and axial), housing and resonator, with the balls'
         tangent stiffness (by finite differences of their forces) and film damping along
-        their normals; angular: the cage's slip relaxation, whose rate grows with the load.
+        their normals; angular: the cage's slip relaxation, whose rate grows with the load,
+        plus its drag (``drag_rate``, d(torque)/d(w_c) / inertia).
         """
         x, y, s = xyz
         step = 1e-9
@@ -498,7 +559,34 @@ class BearingSimulator:
                            [-inv_m[:, None] * stiff, -inv_m[:, None] * damp]])
         lam = float(np.abs(np.linalg.eigvals(system)).max())
         r_m = 0.5 * self.geometry.pitch_diameter
-        return max(lam, 2.0 * r_m * r_m * slope * q_sum / inertia)
+        return max(lam, 2.0 * r_m * r_m * slope * q_sum / inertia + drag_rate)
+
+
+def _check_static_stress(load: float, axial: float, q_max: float, semi_i, semi_o) -> None:
+    """Refuse loads that press the most loaded ball beyond ISO 76's static limit."""
+    pressure = max(1.5 * q_max / (math.pi * a * b) for a, b in (semi_i, semi_o))
+    if pressure > STATIC_STRESS_LIMIT:
+        # The peak pressure grows as the cube root of the load: the load that reaches it.
+        scale = (STATIC_STRESS_LIMIT / pressure) ** 3
+        name, value = ('radial_load', load) if load >= axial else ('bearing.axial_preload', axial)
+        raise ParameterError(name, f'{value:g} N presses the most loaded ball at '
+                             f'{pressure / 1e6:.0f} MPa, beyond the 4200 MPa of the static '
+                             'load rating (ISO 76): the races would dent for good; this '
+                             f'bearing takes about {value * scale:.3g} N at most')
+
+
+def changed_parameters(p: Mapping[str, Any]) -> str:
+    """Return the parameters of ``p`` that differ from the defaults, as ``name=value, ...``."""
+    base = defaults(include_node=False)
+    diff = [f'{k}={v:g}' if isinstance(v, float) else f'{k}={v}'
+            for k, v in p.items() if k in base and v != base[k]]
+    return ', '.join(diff) or 'the defaults'
+
+
+def _sound(out: np.ndarray, state: np.ndarray) -> bool:
+    """Whether an integrated block and the state after it are finite and physically bounded."""
+    return (bool(np.all(np.isfinite(state))) and bool(np.all(np.isfinite(out)))
+            and (out.size == 0 or float(np.max(np.abs(out[:, 0:2]))) < DIVERGED_ACCEL))
 
 
 @dataclass(frozen=True)
@@ -583,7 +671,15 @@ def static_equilibrium(layout: ContactLayout, load: float, axial_load: float):
         def axial(s):
             delta = math.hypot(r0, s) - a
             return z * k * max(delta, 0.0) ** 1.5 * s / math.hypot(r0, s) - axial_load
-        s0 = optimize.brentq(axial, 0.0, a, xtol=1e-15)
+        # The axial approach grows without bound with s; widen the bracket until it holds
+        # the preload (a preload beyond the contact's reach is refused by the stress check).
+        s_high = a
+        while axial(s_high) < 0.0 and s_high < 1e3 * a:
+            s_high *= 2.0
+        if axial(s_high) < 0.0:
+            raise ParameterError('bearing.axial_preload', f'{axial_load:g} N cannot be '
+                                 'carried by the balls in their grooves')
+        s0 = optimize.brentq(axial, 0.0, s_high, xtol=1e-15)
     y0 = -(max(a - r0, 0.0) + (load / k) ** (2.0 / 3.0)) if load > 0.0 else 0.0
     v = np.array([0.0, y0, s0])[:free] / scale
     tolerance = 1e-9 * max(load + axial_load, 1.0)
