@@ -223,12 +223,46 @@ def test_two_sims_in_one_namespace_are_named_on_diagnostics(ros, processes):
         inputs[-3:]
 
 
-def test_bad_startup_parameter_exits_with_a_clear_message(processes):
-    proc = start_sim(processes, '-p', 'defect.width:=0.009')
-    assert proc.wait(timeout=60) != 0
+@pytest.mark.parametrize('arg, fragment', [
+    ('defect.width:=0.009', 'defect.width: 0.009 m is above 0.00794 m'),
+    ('radial_load:=1e308', 'radial_load: 1e+308 is out of range: float in [10, 4000] N'),
+    ('radial_load:=heavy', "radial_load: expected a number (float in [10, 4000] N), got 'heavy'"),
+    ('bearing.ball_count:=2.5', 'bearing.ball_count: expected an integer'),
+    ('bearing.structural_damping:=1000000.0', 'solver.substeps'),
+])
+def test_bad_startup_parameter_exits_2_with_one_line(processes, arg, fragment):
+    proc = start_sim(processes, '-p', arg)
+    assert proc.wait(timeout=60) == 2
     log = processes.log_of(proc)
-    assert 'defect.width' in log
+    assert fragment in log, log
     assert 'Traceback' not in log, log
+    assert len([line for line in log.splitlines() if 'invalid parameter' in line]) == 1, log
+
+
+def test_edges_of_the_ranges_run_live_and_at_start_up(ros, processes):
+    """Issue 16 #1: radial_load 12 N live and 3 balls killed the sim (ZeroDivisionError)."""
+    proc = start_sim(processes, '-p', 'bearing.ball_count:=3', '-p', 'radial_load:=800',
+                     '-p', 'defect.location:=outer')
+    node = ros.node('edges')
+    sink = AccelSink(node)
+    assert ros.spin_until(lambda: len(sink.batches) >= 3, timeout=60.0), \
+        processes.log_of(proc)
+    assert float(sink.truth[-1]['radial_load']) == 800.0      # -p with an integer: a double
+    # 4000 N on three balls at 12000 rpm is more than 9 steps per sample can integrate: it
+    # is refused in the reply, and the stream goes on.
+    for change, refusal in (({'radial_load': 12.0}, None), ({'radial_load': 10.0}, None),
+                            ({'shaft_speed_rpm': 12000.0}, None),
+                            ({'radial_load': 4000.0}, 'solver.substeps: 9 RK4 steps')):
+        (result,) = set_params(ros, node, '/bearing_sim', change)
+        assert result.successful == (refusal is None), (change, result.reason)
+        assert refusal is None or result.reason.startswith(refusal), result.reason
+        n = len(sink.batches)
+        assert ros.spin_until(lambda: len(sink.batches) >= n + 3, timeout=20.0), \
+            processes.log_of(proc)
+    samples = sink.samples()
+    assert np.all(np.isfinite(samples)) and np.max(np.abs(samples)) < 1e5
+    assert_contiguous(sink.stamps())
+    assert proc.poll() is None
 
 
 if __name__ == '__main__':

@@ -285,3 +285,27 @@ def test_process_refuses_an_invalid_startup_parameter(processes):
     assert proc.wait(timeout=60) == 2
     log = processes.log_of(proc)
     assert 'hop_s' in log and 'window_s' in log and 'Traceback' not in log
+
+
+@pytest.mark.parametrize('arg, fragment', [
+    ('window_s:=0.01', 'window_s: 0.01 is out of range: float in [0.1, 10] s'),
+    ('window_s:=abc', "window_s: expected a number (float in [0.1, 10] s), got 'abc'"),
+    ('detect.min_harmonics:=2.5', 'detect.min_harmonics: expected an integer'),
+])
+def test_process_refuses_a_bad_startup_value_in_one_line(processes, arg, fragment):
+    proc = processes.start_python(
+        ['-m', 'bearing_sim_ros.nodes.envelope_analyzer', '--ros-args', '-p', arg], name='bad')
+    assert proc.wait(timeout=60) == 2
+    log = processes.log_of(proc)
+    assert fragment in log and 'Traceback' not in log, log
+    assert len(log.strip().splitlines()) == 1, log
+
+
+def test_an_integer_for_a_float_parameter_is_taken_as_that_number(ros):
+    """Issue 16 #9: -p window_s:=2 stopped the analyzer with a 20-line traceback."""
+    from rclpy.parameter import Parameter
+
+    from bearing_sim_ros.nodes.envelope_analyzer import EnvelopeAnalyzer
+
+    node = ros.add(EnvelopeAnalyzer(parameter_overrides=[Parameter('window_s', value=2)]))
+    assert node.get_parameter('window_s').value == 2.0

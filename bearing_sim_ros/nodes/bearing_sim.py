@@ -22,8 +22,8 @@ import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import SetParametersResult
-from rclpy.exceptions import ParameterException
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import PointCloud2, PointField
 from std_msgs.msg import Float64
@@ -40,7 +40,8 @@ from bearing_sim_ros.bag.simstream import (
 )
 from bearing_sim_ros.model import BearingSimulator, ParameterError
 from bearing_sim_ros.model.params import SPEC_BY_NAME, SPECS
-from bearing_sim_ros.nodes.descriptors import descriptor
+from bearing_sim_ros.model.simulator import ModelDivergedError
+from bearing_sim_ros.nodes.descriptors import NodeParameterError, declare
 from bearing_sim_ros.nodes.graph import publishers_on
 from bearing_sim_ros.nodes.runtime import exit_if_help, spin_nodes
 
@@ -63,15 +64,11 @@ class BearingSimNode(Node):
         # Geometry first: the defect width's range is "narrower than the ball".
         for spec in sorted(SPECS, key=lambda s: s.name != 'bearing.ball_diameter'):
             high = values['bearing.ball_diameter'] if spec.name == 'defect.width' else None
-            try:
-                values[spec.name] = self.declare_parameter(
-                    spec.name, spec.default, descriptor(spec, read_only(spec), high)).value
-            except ParameterException as err:
-                raise SystemExit(f'bearing_sim: invalid parameter {spec.name}: {err}') from None
+            values[spec.name] = declare(self, spec, read_only(spec), high)
         try:
             self.sim = BearingSimulator(values)
-        except ParameterError as err:
-            raise SystemExit(f'bearing_sim: invalid parameter {err}') from None
+        except ParameterError as err:       # a cross-field rule or the model's own checks
+            raise NodeParameterError(f'{self.get_name()}: invalid parameter {err}') from None
         self.sample_rate = self.sim.sample_rate
         self.batch_size = values['batch_size']
         self.frame_id = values['frame_id']
@@ -89,6 +86,8 @@ class BearingSimNode(Node):
         self.pub_diag = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
 
         self.batches = 0
+        self.diverged = ''
+        self._revert: dict = {}
         self.overruns = 0
         self.max_lag = 0.0
         self._lags = collections.deque(maxlen=100)    # the last 10 s of batches at 10 Hz
@@ -130,12 +129,27 @@ class BearingSimNode(Node):
                 return
             scale = pending.pop('time_scale', None)
             if pending:
-                self.sim.update(pending)    # validated by the callback: cannot fail
+                old = {k: self.sim.params[k] for k in pending}
+                try:
+                    # Tried by the callback a moment ago from a state close to this one.
+                    self.sim.update(pending)
+                except ParameterError as err:
+                    self.get_logger().error(f'could not apply {err}; the parameters go back '
+                                            'to their values in force')
+                    self._revert = old
+                    pending = {}
         if scale is not None:
             self._rebase_clock(scale)
             pending['time_scale'] = scale
-        changed = ', '.join(f'{k}={v}' for k, v in pending.items())
-        self.get_logger().info(f'applied at sample {self.sim.samples_produced}: {changed}')
+        if pending:
+            changed = ', '.join(f'{k}={v}' for k, v in pending.items())
+            self.get_logger().info(f'applied at sample {self.sim.samples_produced}: {changed}')
+
+    def _revert_refused(self) -> None:
+        """Set back the ROS parameters of a change the model could not take (executor thread)."""
+        old, self._revert = self._revert, {}
+        if old:
+            self.set_parameters([Parameter(k, value=v) for k, v in old.items()])
 
     # -- pacing -------------------------------------------------------------------------------
 
@@ -173,6 +187,11 @@ class BearingSimNode(Node):
                         'catching up, no sample is dropped')
             try:
                 self._publish_batch()
+            except ModelDivergedError as err:
+                # Never a NaN on the topic: the stream stops, the node stays up and says why.
+                self.diverged = str(err)
+                self.get_logger().error(f'stream stopped: {err}')
+                break
             except Exception as err:  # noqa: BLE001 - a publish after shutdown ends the loop
                 if self._stop.is_set() or not self.context.ok():
                     break
@@ -201,16 +220,20 @@ class BearingSimNode(Node):
         self.batches += 1
 
     def _publish_health(self) -> None:
+        self._revert_refused()
         lags = sorted(self._lags) or [0.0]
         p50, p99 = lags[len(lags) // 2], lags[min(len(lags) - 1, int(0.99 * len(lags)))]
         behind = self.sim.samples_produced - self._samples_due()
         message = 'real time' if self.overruns == 0 else f'{self.overruns} overruns'
+        if self.diverged:
+            message = f'stopped: {self.diverged}'
         publishers, shared = publishers_on(self, ACCEL_TOPIC)
         if shared:
             message = f'{message}; {shared}'
             self.get_logger().warn(shared, throttle_duration_sec=10.0)
         status = DiagnosticStatus(
-            level=DiagnosticStatus.OK if self.overruns == 0 and not shared
+            level=DiagnosticStatus.ERROR if self.diverged
+            else DiagnosticStatus.OK if self.overruns == 0 and not shared
             else DiagnosticStatus.WARN,
             name=f'{self.get_fully_qualified_name()}: stream',
             message=message,

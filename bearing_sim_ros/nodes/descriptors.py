@@ -8,9 +8,18 @@ range and read-only flag that the Python API enforces.
 
 from __future__ import annotations
 
-from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from typing import Any
 
-from bearing_sim_ros.model.params import ParamSpec
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.exceptions import ParameterException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+
+from bearing_sim_ros.model.params import ParameterError, ParamSpec
+
+
+class NodeParameterError(Exception):
+    """A start-up parameter a node cannot use: one line for the user, exit status 2."""
 
 
 def descriptor(spec: ParamSpec, read_only: bool = False,
@@ -39,3 +48,41 @@ def descriptor(spec: ParamSpec, read_only: bool = False,
         desc.integer_range = [IntegerRange(from_value=int(spec.low), to_value=int(high),
                                            step=0)]
     return desc
+
+
+def declare(node: Node, spec: ParamSpec, read_only: bool = False,
+            high: float | None = None) -> Any:
+    """Declare ``spec`` on ``node`` and return its value, checked against the schema.
+
+    An integer given for a floating-point parameter (``-p radial_load:=800``, as ROS users
+    write it) is taken as that number, as ``bearing-sim --set`` takes it; rclpy alone would
+    stop the node on the type.
+
+    Raises
+    ------
+    NodeParameterError
+        One line naming the parameter and its allowed range.
+    """
+    # rclpy keeps the -p / --params-file values here until the parameter is declared.
+    overrides = node._parameter_overrides
+    given = overrides.get(spec.name)
+    if (given is not None and spec.kind is float
+            and given.type_ == Parameter.Type.INTEGER):
+        overrides[spec.name] = given = Parameter(spec.name, value=float(given.value))
+    try:
+        if given is not None:
+            spec.coerce(given.value)    # our message (name, range) before rclpy's
+        value = node.declare_parameter(spec.name, spec.default,
+                                       descriptor(spec, read_only, high)).value
+        return spec.coerce(value)
+    except ParameterError as err:
+        raise NodeParameterError(f'{node.get_name()}: invalid parameter {err}') from None
+    except (ParameterException, ValueError, TypeError) as err:
+        if given is not None and high is not None and given.value > high:
+            unit = f' {spec.unit}' if spec.unit else ''
+            raise NodeParameterError(
+                f'{node.get_name()}: invalid parameter {spec.name}: {given.value!r}{unit} is '
+                f'above {high:g}{unit}, its bound with the other parameters given') from None
+        reason = ' '.join(str(err).split())
+        raise NodeParameterError(f'{node.get_name()}: invalid parameter {spec.name} '
+                           f'({spec.range_text()}): {reason}') from None

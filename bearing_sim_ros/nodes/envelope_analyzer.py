@@ -26,9 +26,6 @@ import time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
-import rclpy
-from rclpy.exceptions import InvalidParameterValueException
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import PointCloud2, PointField
@@ -39,9 +36,9 @@ from bearing_sim_ros.dsp import config as dsp_config
 from bearing_sim_ros.dsp.frequencies import MODE_LABELS, MODES
 from bearing_sim_ros.dsp.streaming import StreamingAnalyzer, WindowResult
 from bearing_sim_ros.model.params import ParameterError
-from bearing_sim_ros.nodes.descriptors import descriptor
+from bearing_sim_ros.nodes.descriptors import NodeParameterError, declare
 from bearing_sim_ros.nodes.graph import publishers_on
-from bearing_sim_ros.nodes.runtime import exit_if_help
+from bearing_sim_ros.nodes.runtime import exit_if_help, spin_nodes
 
 LEVELS = (DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR)
 LEVEL_TEXT = {DiagnosticStatus.OK: 'OK', DiagnosticStatus.WARN: 'WARN',
@@ -59,10 +56,11 @@ class EnvelopeAnalyzer(Node):
 
     def __init__(self, **kwargs):
         super().__init__('envelope_analyzer', **kwargs)
-        for spec in dsp_config.SPECS.values():
-            self.declare_parameter(spec.name, spec.default, descriptor(spec))
-        values = {n: self.get_parameter(n).value for n in dsp_config.SPECS}
-        self._params = dsp_config.validate(values)  # ParameterError names the bad one
+        values = {spec.name: declare(self, spec) for spec in dsp_config.SPECS.values()}
+        try:
+            self._params = dsp_config.validate(values)
+        except ParameterError as err:       # a cross-field rule
+            raise NodeParameterError(f'{self.get_name()}: invalid parameter {err}') from None
         self._analyzer = StreamingAnalyzer(dsp_config.AnalyzerConfig.from_params(self._params))
         self.add_on_set_parameters_callback(self._on_set_parameters)
 
@@ -278,21 +276,7 @@ class EnvelopeAnalyzer(Node):
 def main(args=None) -> None:
     """Run the node until SIGINT/SIGTERM."""
     exit_if_help(args, __doc__, 'envelope_analyzer', dsp_config.SPECS.values())
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = EnvelopeAnalyzer()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except (ParameterError, InvalidParameterValueException) as err:
-        print(f'envelope_analyzer: invalid parameter: {err}', file=sys.stderr, flush=True)
-        raise SystemExit(2) from None
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-
+    sys.exit(spin_nodes(lambda: [EnvelopeAnalyzer()], args=args))
 
 if __name__ == '__main__':
     main()

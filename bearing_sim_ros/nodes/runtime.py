@@ -25,6 +25,8 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
+from bearing_sim_ros.nodes.descriptors import NodeParameterError
+
 ROS_ARGS_HELP = """\
 ROS arguments (everything from --ros-args on belongs to ROS, up to a lone --):
   -p NAME:=VALUE       set a parameter (repeatable), e.g. -p use_sim_time:=true
@@ -153,7 +155,7 @@ def spin_nodes(make_nodes: Callable[[], Sequence[Node]], args=None,
     -------
     int
         Process exit status: 0 after a signal, 1 if the nodes could not be created, 2 for
-        invalid ROS arguments.
+        invalid ROS arguments or a start-up parameter the node cannot use.
     """
     error = init_rclpy(args)
     if error:
@@ -175,6 +177,9 @@ def spin_nodes(make_nodes: Callable[[], Sequence[Node]], args=None,
                 break
     except ExternalShutdownException:
         pass
+    except NodeParameterError as err:          # a start-up parameter it cannot use
+        print(err, file=sys.stderr)
+        status = 2
     except SystemExit as err:            # a node refused its configuration
         print(err, file=sys.stderr)
         status = 1
