@@ -257,7 +257,7 @@ def test_edges_of_the_ranges_run_live_and_at_start_up(ros, processes):
         assert result.successful == (refusal is None), (change, result.reason)
         assert refusal is None or result.reason.startswith(refusal), result.reason
         n = len(sink.batches)
-        assert ros.spin_until(lambda: len(sink.batches) >= n + 3, timeout=20.0), \
+        assert ros.spin_until(lambda n=n: len(sink.batches) >= n + 3, timeout=20.0), \
             processes.log_of(proc)
     samples = sink.samples()
     assert np.all(np.isfinite(samples)) and np.max(np.abs(samples)) < 1e5

@@ -307,5 +307,6 @@ def test_an_integer_for_a_float_parameter_is_taken_as_that_number(ros):
 
     from bearing_sim_ros.nodes.envelope_analyzer import EnvelopeAnalyzer
 
-    node = ros.add(EnvelopeAnalyzer(parameter_overrides=[Parameter('window_s', value=2)]))
+    node = ros.add(EnvelopeAnalyzer(context=ros.context,
+                                    parameter_overrides=[Parameter('window_s', value=2)]))
     assert node.get_parameter('window_s').value == 2.0

@@ -69,7 +69,7 @@ def _assert_sound(accel: np.ndarray) -> None:
 
 
 def _build(params):
-    """The simulator, or None if it was refused with a reason that names a parameter."""
+    """Build the simulator; None if it was refused with a reason that names a parameter."""
     try:
         return BearingSimulator(params)
     except ParameterError as err:
