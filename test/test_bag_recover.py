@@ -106,11 +106,19 @@ def test_corrupt_chunk_inside_a_closed_file(tmp_path):
     data = bytearray(path.read_bytes())
     data[len(data) // 2: len(data) // 2 + 64] = bytes(64)  # zero bytes in a middle chunk
     path.write_bytes(bytes(data))
-    reader = BagReader(bag)  # the summary is intact
-    with pytest.raises(BagCorruptError, match='damaged|decompress'):
-        list(reader.messages())
+    # The summary is intact, but every chunk is checked when the bag is opened: refused then,
+    # not half-way through reading.
+    with pytest.raises(BagCorruptError, match=r'chunk \d+ of 8 .* is damaged \(CRC mismatch'):
+        BagReader(bag)
     report = scan(path)
     assert report.error and 0 < report.messages < 80
+    result = recover(bag)
+    (salvaged,) = result.salvaged
+    assert len(salvaged.dropped) == 1 and salvaged.messages == 80 - salvaged.dropped_messages
+    reader = BagReader(bag)
+    assert sum(1 for _ in reader.messages()) == reader.message_count == salvaged.messages
+    assert load_metadata_yaml(bag)['message_count'] == salvaged.messages
+    assert (bag / 'bad_0.mcap.damaged').exists()
 
 
 @pytest.mark.parametrize('content', [b'', b'hello', os.urandom(4096),

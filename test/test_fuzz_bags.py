@@ -4,7 +4,9 @@
 
 A valid 2.5 s outer-race bag is damaged by byte flips, truncations, insertions and zeroed
 ranges; every consumer gives a clear error or valid output, and analyze never names a mode
-other than outer (or refuses / says unknown).
+other than outer (or refuses / says unknown). A bag that is accepted when opened reads to the
+end with exactly the original messages (a damage is never found only half-way through, after
+part of the bag was reported); a change inside a chunk record is always refused when opening.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ import signal
 from bag_helpers import damage
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
+from mcap.reader import make_reader
 import pytest
 
 from bearing_sim_ros.bag.errors import BagError
@@ -36,34 +39,62 @@ def _alarm(*_):
     raise _TimeoutError('hung')
 
 
+def _changes_a_chunk(path, raw: bytes, damaged: bytes) -> bool:
+    """Whether a same-length damage changed a byte inside a chunk record of ``raw``."""
+    if len(damaged) != len(raw):
+        return False
+    with open(path, 'rb') as fh:
+        indexes = make_reader(fh).get_summary().chunk_indexes
+    changed = [i for i, (a, b) in enumerate(zip(raw, damaged, strict=True)) if a != b]
+    return any(c.chunk_start_offset <= i < c.chunk_start_offset + c.chunk_length
+               for i in changed for c in indexes)
+
+
+def _messages(reader: BagReader) -> list[tuple]:
+    return [(m.topic, m.log_time, m.data) for m in reader.messages()]
+
+
 @FUZZ
 @given(kind=st.sampled_from(['flip', 'truncate', 'insert', 'zero']),
        pos=st.integers(0, 10**6) | st.integers(0, 6000), data=st.binary(min_size=1, max_size=32))
 @example(kind='flip', pos=59, data=b'\x01')   # metadata utf-8: reindex raised UnicodeDecodeError
+@example(kind='zero', pos=100_000, data=b'\x00' * 4)   # inside the chunk: was read as is
+@example(kind='flip', pos=200_000, data=b'\x10')
 def test_damaged_bag_gives_a_clear_error_or_valid_output(simulated_outer_bag, tmp_path_factory,
                                                         capsys, kind, pos, data):
     src, name, raw = simulated_outer_bag
     bag = tmp_path_factory.mktemp('bag') / 'outer'
     shutil.copytree(src, bag)
-    (bag / name).write_bytes(damage(raw, kind, pos, data))
+    damaged = damage(raw, kind, pos, data)
+    (bag / name).write_bytes(damaged)
     old = signal.signal(signal.SIGALRM, _alarm)
     signal.alarm(60)
+    in_chunk = _changes_a_chunk(src / name, raw, damaged)
     try:
         report = scan(bag / name)
         assert report.describe()
         try:
             reader = BagReader(bag)
-            sent = sum(1 for _ in schedule(reader, PlaybackOptions(as_fast_as_possible=True)))
-            assert sent <= reader.message_count
         except BagError as err:
-            assert str(err)
+            reader = None
+            assert str(err) and str(err).count('\n') == 0, err
+            assert not in_chunk or 'chunk' in str(err), err
+        if reader is not None:
+            assert not in_chunk, 'a changed chunk was accepted'
+            # Accepted means everything reads, and it is what was recorded: no late refusal.
+            assert _messages(reader) == _messages(BagReader(src))
+            sent = sum(1 for _ in schedule(reader, PlaybackOptions(as_fast_as_possible=True)))
+            assert sent == reader.message_count
         capsys.readouterr()
         status = main(['analyze', str(bag), '--json'])
         out, err = capsys.readouterr()
         assert status in (0, 2)
         if status == 2:
-            assert err.startswith('bearing-sim: error:') and err.count('\n') == 1, err
+            assert out == '' and err.startswith('bearing-sim: error:') and \
+                err.count('\n') == 1, err
+            assert not in_chunk or 'chunk' in err, err
         else:
+            assert reader is not None, 'analyze accepted a bag the reader refused'
             import json
             verdict = json.loads(out)['verdict']
             assert verdict in ('outer', 'unknown'), out

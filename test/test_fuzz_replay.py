@@ -5,8 +5,9 @@
 The node is created in the test's own rclpy context (as ``main`` would create it) on a short
 simulated bag (a bare .mcap file) damaged by byte flips, truncations, insertions and zeroed
 ranges. Whatever the damage, the node either refuses the bag in its constructor with a
-BagError/ValueError whose message names the file, or publishes at most the bag's messages and
-stops with a BagError; never another exception, never a hang.
+BagError/ValueError whose message names the file, or publishes every message of the bag:
+every chunk is checked before the first message goes out, so a damage is never found half-way
+through the replay. Never another exception, never a hang.
 """
 
 from __future__ import annotations
@@ -53,13 +54,9 @@ def test_replay_node_on_a_damaged_bag(ros, simulated_outer_bag, tmp_path_factory
             event('refused by the constructor')
             return
         ros.add(node)
-        try:
-            node.play(ros.executor, threading.Event())
-            event('played to the end')
-        except BagError as err:
-            assert str(err)
-            event('stopped by a BagError while playing')
-        assert node.sent <= node.reader.message_count
+        node.play(ros.executor, threading.Event())     # a BagError now would be a late refusal
+        event('played to the end')
+        assert node.sent == sum(node.reader.topics[t].message_count for t in node.options.topics)
     finally:
         signal.alarm(0)
         signal.signal(signal.SIGALRM, old)

@@ -11,8 +11,10 @@ Modules (imported on demand, so ``from bearing_sim_ros.bag.layout import ...`` s
 :mod:`.writer`, :mod:`.reader`
     :class:`~.writer.BagWriter` and :class:`~.reader.BagReader` for rosbag2 bags with MCAP
     storage (what ``ros2 bag record -s mcap`` writes on Jazzy).
+:mod:`.integrity`
+    Every chunk checked against its index, message index and the statistics, before use.
 :mod:`.scan`, :mod:`.recover`
-    Reading what survived a killed recorder, and making it a complete bag again.
+    Reading what survived a killed recorder or a damaged chunk, and making a complete bag again.
 :mod:`.playback`
     The replay schedule (rate, offset, topic selection, remapping).
 :mod:`.cwru`

@@ -93,15 +93,26 @@ def dump_info(info: Mapping[str, Any]) -> str:
 
 
 def write_metadata_yaml(directory: Path, info: Mapping[str, Any]) -> Path:
-    """Write ``directory/metadata.yaml`` atomically (temp file, fsync, rename)."""
+    """Write ``directory/metadata.yaml`` atomically (temp file, fsync, rename).
+
+    Raises
+    ------
+    OSError
+        If it cannot be written; the temp file is removed first, so a full disk leaves no
+        partial file behind (an existing metadata.yaml stays as it was).
+    """
     path = Path(directory) / 'metadata.yaml'
     tmp = path.with_suffix('.yaml.tmp')
     text = yaml.safe_dump({TOP_KEY: dict(info)}, sort_keys=False, default_flow_style=False)
-    with open(tmp, 'w', encoding='utf-8') as fh:
-        fh.write(text)
-        fh.flush()
-        os.fsync(fh.fileno())
-    os.replace(tmp, path)
+    try:
+        with open(tmp, 'w', encoding='utf-8') as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except OSError:
+        tmp.unlink(missing_ok=True)
+        raise
     return path
 
 

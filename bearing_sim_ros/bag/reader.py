@@ -2,12 +2,14 @@
 # SPDX-License-Identifier: Apache-2.0
 """Read rosbag2 MCAP bags: ours, ``ros2 bag record -s mcap`` ones, or a bare ``.mcap`` file.
 
-:class:`BagReader` checks every file before anything is read: the MCAP magic at both ends,
-the footer and the summary (schemas, channels, statistics, chunk indexes within the file).
-A file that fails is refused with :class:`~.errors.BagTruncatedError` or
-:class:`~.errors.BagCorruptError`, whose message says what a linear scan could still read and
-how to recover it; nothing is replayed from a damaged bag. Messages come out in log-time order
-as the stored (CDR) bytes.
+:class:`BagReader` checks every file before anything is read or reported: the MCAP magic at
+both ends, the footer, the summary section (against its CRC), and then every chunk against its
+chunk index, its message index and the statistics (:mod:`.integrity`: record framing, sizes,
+decompressed length, CRC, message counts). A file that fails is refused with
+:class:`~.errors.BagTruncatedError` or :class:`~.errors.BagCorruptError`, whose one-line
+message says what is damaged (for a chunk: which one, and the log-time span it holds) and the
+``recover`` command; nothing is replayed or analysed from a damaged bag. Messages come out in
+log-time order as the stored (CDR) bytes.
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ from mcap.exceptions import McapError
 from mcap.reader import SeekingReader
 
 from .errors import BagCorruptError, BagFormatError, BagTruncatedError
+from .integrity import check_file, summary_crc_problem
 from .meta import RECORD_NAME, load_metadata_yaml
 from .qos import QosProfile, parse_profiles
 from .scan import MAGIC, scan
@@ -142,6 +145,10 @@ class BagReader:
         if tail != MAGIC or size < 2 * len(MAGIC) + 29:
             self._refuse(file, BagTruncatedError, 'is truncated (it has no footer: the '
                          'writer did not close it, e.g. the recorder was killed)')
+        with open(file, 'rb') as fh:
+            problem = summary_crc_problem(fh, size)
+        if problem:
+            self._refuse(file, BagCorruptError, f'has a damaged summary or footer ({problem})')
         try:
             with open(file, 'rb') as fh:
                 reader = SeekingReader(fh, validate_crcs=True,
@@ -151,11 +158,11 @@ class BagReader:
             self._refuse(file, BagCorruptError, f'has a damaged summary or footer ({err})')
         if summary is None:
             self._refuse(file, BagTruncatedError, 'has no summary section (index)')
-        for index in summary.chunk_indexes:
-            if index.chunk_start_offset + index.chunk_length > size:
-                self._refuse(file, BagCorruptError,
-                             f'has a chunk index pointing past the end of the file '
-                             f'(offset {index.chunk_start_offset})')
+        # Every chunk is read once here, so that a damaged one is refused before a single
+        # message is replayed or analysed rather than found half-way through.
+        check = check_file(file, summary)
+        if not check.ok:
+            raise BagCorruptError(check.describe(self.path))
         return summary
 
     def _refuse(self, file: Path, kind: type[BagCorruptError], what: str) -> None:
@@ -258,8 +265,9 @@ class BagReader:
         Raises
         ------
         BagCorruptError
-            If a chunk turns out damaged while reading (CRC mismatch, bad compression); the
-            message says how many messages were read before it.
+            If a chunk turns out damaged while reading, which only happens if the file changed
+            after it was opened (every chunk is checked then); the message says how many
+            messages were read before it.
         """
         wanted = None if topics is None else list(topics)
         read = 0
@@ -277,15 +285,14 @@ class BagReader:
                                          data=message.data, log_time=message.log_time,
                                          publish_time=message.publish_time,
                                          sequence=message.sequence)
-                except (McapError, ValueError, EOFError, struct.error, OSError) as err:
+                except Exception as err:  # noqa: BLE001 - see below
+                    # The chunks were checked when the bag was opened; a failure now means the
+                    # file changed since, and must still end as one line, not a traceback
+                    # (mcap, zstd and lz4 errors share no base class).
                     raise BagCorruptError(
-                        f'{file} is damaged: {err} (after {read} messages were read); '
-                        f'inspect it with: python -m bearing_sim_ros.bag info {file}') from None
-                except Exception as err:  # zstd/lz4 errors have no common base class
-                    if type(err).__module__.split('.')[0] in ('zstandard', 'lz4', '_lz4'):
-                        raise BagCorruptError(f'{file} has a chunk that does not decompress: '
-                                              f'{err} (after {read} messages)') from None
-                    raise
+                        f'{file} is damaged: {err or type(err).__name__} (after {read} messages '
+                        f'were read; it passed the checks when the bag was opened); inspect it '
+                        f'with: python -m bearing_sim_ros.bag info {file}') from None
 
 
 __all__ = ['BagMessage', 'BagReader', 'TopicInfo']

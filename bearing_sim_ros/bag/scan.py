@@ -101,7 +101,8 @@ class _RecordStream:
         return data
 
 
-def _parse(opcode: int, body: bytes):
+def parse_record(opcode: int, body: bytes):
+    """Parse one record body with the ``mcap`` package; None for records not needed here."""
     stream = ReadDataStream(BytesIO(body))
     if opcode == Opcode.HEADER:
         return Header.read(stream)
@@ -153,7 +154,7 @@ def iter_records(path: Path, report: ScanReport) -> Iterator[Header | Schema | C
                 opcode, length = _PREFIX.unpack(rs.read_exact(_PREFIX.size, 'a record header'))
                 body = rs.read_exact(length, f'a record (opcode 0x{opcode:02x}) of {length} '
                                              'bytes')
-                record = _parse(opcode, body)
+                record = parse_record(opcode, body)
                 inner = breakup_chunk(record, validate_crc=True) \
                     if isinstance(record, Chunk) else None
             except Exception as err:  # noqa: BLE001 - any damage ends the readable part
