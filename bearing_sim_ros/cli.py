@@ -18,8 +18,11 @@ from __future__ import annotations
 
 import argparse
 from collections.abc import Sequence
+import math
+import signal
 import sys
 
+from bearing_sim_ros.argparsing import OneLineParser
 from bearing_sim_ros.model.params import SPEC_BY_NAME, ParameterError, load_param_file, validate
 
 DEMO_SCENARIO = 'demo_outer_race.yaml'
@@ -47,6 +50,12 @@ def parse_set(items: Sequence[str]) -> dict:
                            "range: the README's Parameters table or the package's "
                            'config/skf6205.yaml)')
         value = text if spec.kind is str else yaml.safe_load(text)
+        if spec.kind is float and isinstance(value, str):
+            # YAML 1.1 reads 1e308 or 5E3 (no dot) as text; rcl reads them as numbers.
+            try:
+                value = float(text)
+            except ValueError:
+                pass
         if spec.kind is float and isinstance(value, int) and not isinstance(value, bool):
             value = float(value)
         out[key] = value
@@ -128,8 +137,13 @@ def cmd_run(args) -> int:
             print(f'bag: {args.record}', flush=True)
 
     # The monitor prints transitions; keep the analyzer's own log for warnings.
+    from bearing_sim_ros.bag.errors import BagError
+
     ros_args = ['--ros-args', '--log-level', 'envelope_analyzer:=warn']
-    return spin_nodes(make_nodes, args=ros_args, on_stop=finish, duration=args.duration)
+    try:
+        return spin_nodes(make_nodes, args=ros_args, on_stop=finish, duration=args.duration)
+    except BagError as err:     # the recorder could not write (checked above, but disks change)
+        raise CliError(str(err)) from None
 
 
 def _demo_plot(path: str, sim_node, monitor) -> str:
@@ -194,6 +208,11 @@ def _new_bag(path: str, what: str) -> str:
         raise CliError(f'{what} {path}: already exists; give a new directory name (a bag is '
                        'never overwritten)')
     _creatable_parent(path, what)
+    try:        # some file systems (/proc, read-only mounts) pass os.access but refuse mkdir
+        os.mkdir(path)
+        os.rmdir(path)
+    except OSError as err:
+        raise CliError(f'{what} {path}: cannot create it: {err.strerror}') from None
     return path
 
 
@@ -242,14 +261,50 @@ def cmd_simulate(args) -> int:
 
     values = scenario(args.config, args.set, None)
     _new_bag(args.out, '--out')
+    caught = _catch_stop_signals()
     try:
-        info = simulate_bag(values, args.duration, args.out, progress=Progress('simulate'))
+        info = simulate_bag(values, args.duration, args.out, progress=Progress('simulate'),
+                            should_stop=lambda: bool(caught))
     except (OfflineError, BagError, ParameterError) as err:
         raise CliError(str(err)) from None
+    finally:
+        _restore_signals()
+    if info['interrupted']:
+        name = signal.Signals(caught[0]).name
+        print(f'stopped by {name} after {info["seconds"]:g} s: {args.out} holds '
+              f'{info["batches"]} batches, closed cleanly', file=sys.stderr)
+        return 128 + caught[0]
     print(f'simulated {info["seconds"]:g} s ({info["samples"]} samples, {info["batches"]} '
           f'batches) in {info["wall_s"]:.2f} s wall ({info["realtime_factor"]:.1f}x real '
           f'time) into {args.out}')
     return 0
+
+
+_SAVED_HANDLERS: dict = {}
+
+
+def _catch_stop_signals() -> list[int]:
+    """Make SIGINT and SIGTERM append to the returned list instead of killing us.
+
+    The work loop asks the list after each step and finishes cleanly (the bag is closed); a
+    second signal raises KeyboardInterrupt, for a user who really wants out.
+    """
+    caught: list[int] = []
+
+    def handler(signum, frame):
+        if caught:
+            raise KeyboardInterrupt
+        caught.append(signum)
+
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        _SAVED_HANDLERS[sig] = signal.signal(sig, handler)
+    return caught
+
+
+def _restore_signals() -> None:
+    for sig, handler in _SAVED_HANDLERS.items():
+        signal.signal(sig, handler)
+    _SAVED_HANDLERS.clear()
 
 
 def cmd_import_cwru(args) -> int:
@@ -344,8 +399,8 @@ def _positive(text: str) -> float:
         value = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f'{text!r} is not a number') from None
-    if not value > 0:
-        raise argparse.ArgumentTypeError(f'{text} must be > 0')
+    if not (value > 0 and math.isfinite(value)):
+        raise argparse.ArgumentTypeError(f'{text} must be a finite number of seconds > 0')
     return value
 
 
@@ -363,12 +418,12 @@ def build_parser() -> argparse.ArgumentParser:
     """Build the argument parser of ``bearing-sim``."""
     from bearing_sim_ros.bag.__main__ import add_import_options
 
-    parser = argparse.ArgumentParser(prog='bearing-sim', description=__doc__.splitlines()[0])
+    parser = OneLineParser(prog='bearing-sim', description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest='command', required=True)
     run = sub.add_parser('run', help='simulate on ROS 2 in real time, analyse, print alarms',
                          description=cmd_run.__doc__)
     _add_scenario_arguments(run, config_required=False)
-    run.add_argument('--duration', type=float, default=None,
+    run.add_argument('--duration', type=_positive, default=None,
                      help='stop after this many seconds (default: until Ctrl-C)')
     run.add_argument('--record', metavar='BAG', help='also record all topics into this bag '
                      'directory (rosbag2, MCAP)')

@@ -14,6 +14,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 import math
 import os
+import shutil
 import time
 from typing import Any
 
@@ -31,16 +32,39 @@ class OfflineError(Exception):
     """A bad input of an offline command (one line for the user)."""
 
 
+BYTES_PER_SAMPLE = 8
+"""Two float32 channels: what a bag holds per sample before compression (the side topics add
+about 1 kB per batch)."""
+
+MAX_STAMP_NS = 2**31 * 10**9
+"""A ROS stamp's seconds are an int32: no sample may be stamped at or after 2038-01-19."""
+
+
 def simulate_bag(values: Mapping[str, Any], duration: float, out: str,
                  progress: Callable[[float], None] | None = None,
-                 start_ns: int | None = None) -> dict:
+                 start_ns: int | None = None,
+                 should_stop: Callable[[], bool] | None = None) -> dict:
     """Simulate ``duration`` seconds with parameters ``values`` into the bag ``out``.
 
-    Returns a summary: samples, batches, wall seconds, simulated seconds per wall second.
+    ``should_stop`` is asked after every batch (a signal handler's flag): when it says yes, the
+    bag is closed cleanly with what was simulated so far and the summary says
+    ``interrupted``. Refused before anything is written: a duration that is not finite and
+    positive, whose stamps would pass 2038 (int32 seconds), or whose bag (uncompressed) would
+    not fit the free space of the disk.
+
+    Returns a summary: samples, batches, wall seconds, simulated seconds per wall second,
+    interrupted.
+
+    Raises
+    ------
+    OfflineError
+        For a duration or output that cannot be honoured, and if the model diverges (the bag
+        then holds the batches before it, closed cleanly).
     """
     from .bag.qos import QosProfile
     from .bag.writer import BagWriter
     from .model import BearingSimulator
+    from .model.simulator import ModelDivergedError
 
     if not (math.isfinite(duration) and duration > 0):
         raise OfflineError(f'--duration {duration:g}: must be > 0 s')
@@ -49,8 +73,17 @@ def simulate_bag(values: Mapping[str, Any], duration: float, out: str,
     sim = BearingSimulator(values)
     params = dict(sim.params)
     batch_size = int(params['batch_size'])
-    batches = max(1, math.ceil(duration * sim.sample_rate / batch_size))
     start = time.time_ns() if start_ns is None else start_ns
+    if start + duration * 1e9 >= MAX_STAMP_NS:
+        raise OfflineError(f'--duration {duration:g}: the stamps would pass 2038-01-19, the end '
+                           "of a ROS stamp's int32 seconds")
+    need = duration * sim.sample_rate * BYTES_PER_SAMPLE
+    parent = os.path.dirname(os.path.abspath(out))
+    free = shutil.disk_usage(parent).free
+    if need > free:
+        raise OfflineError(f'--duration {duration:g}: the bag would take up to {need / 1e9:.3g} '
+                           f'GB and {parent} has {free / 1e9:.3g} GB free')
+    batches = max(1, math.ceil(duration * sim.sample_rate / batch_size))
     encoder = CdrEncoder(params['frame_id'])
     topics = {rel: '/' + rel for rel in TOPIC_TYPES}
     offered = [QosProfile(history=1, depth=STREAM_QOS_DEPTH, reliability=1, durability=2)]
@@ -67,18 +100,30 @@ def simulate_bag(values: Mapping[str, Any], duration: float, out: str,
         bag.add_metadata(runinfo.GEOMETRY, runinfo.geometry_record(params))
         bag.add_metadata(runinfo.SOURCE, runinfo.source_record(
             SIM_NODE, True, 'simulated in-process by bearing-sim simulate (no DDS)'))
+        written, interrupted, diverged = 0, False, None
         for k in range(batches):
-            batch = next_batch(sim, batch_size, start)
+            try:
+                batch = next_batch(sim, batch_size, start)
+            except ModelDivergedError as err:
+                diverged = err
+                break
             for rel, data in encoder.encode(batch).items():
                 bag.write(topics[rel], data, log_time=batch.stamp_ns,
                           publish_time=batch.stamp_ns, sequence=k + 1)
+            written = k + 1
             if progress is not None:
-                progress((k + 1) / batches)
+                progress(written / batches)
+            if should_stop is not None and should_stop():
+                interrupted = written < batches
+                break
         bag.close()
+    seconds = written * batch_size / sim.sample_rate
+    if diverged is not None:
+        raise OfflineError(f'{diverged}; {out} holds the {seconds:g} s before it')
     wall = time.perf_counter() - wall0
-    seconds = batches * batch_size / sim.sample_rate
-    return {'samples': batches * batch_size, 'batches': batches, 'seconds': seconds,
-            'wall_s': wall, 'realtime_factor': seconds / wall if wall > 0 else math.inf}
+    return {'samples': written * batch_size, 'batches': written, 'seconds': seconds,
+            'wall_s': wall, 'realtime_factor': seconds / wall if wall > 0 else math.inf,
+            'interrupted': interrupted}
 
 
 @dataclass

@@ -18,6 +18,7 @@ import argparse
 from collections.abc import Sequence
 import sys
 
+from ..argparsing import OneLineParser
 from .errors import BagError, BagFormatError
 
 
@@ -71,6 +72,31 @@ def _positive_int(text: str) -> int:
     return value
 
 
+MAX_START_S = 2**31 - 10**6
+"""Latest --start-time, s: a ROS stamp's seconds are an int32 (until 2038), and the record's
+last sample must fit too (CWRU records are minutes long; this leaves 11 days)."""
+
+
+def _start_time(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'{text!r} is not a number') from None
+    if not 0.0 <= value <= MAX_START_S:
+        raise argparse.ArgumentTypeError(
+            f'{text} is out of range: seconds since the epoch in [0, {MAX_START_S}] (a ROS '
+            "stamp's seconds are an int32)")
+    return value
+
+
+def _namespace(text: str) -> str:
+    from .names import check_namespace
+    try:
+        return check_namespace(text)
+    except ValueError as err:
+        raise argparse.ArgumentTypeError(str(err)) from None
+
+
 def add_import_options(parser: argparse.ArgumentParser) -> None:
     """Add the options of ``import-cwru`` (here and in ``bearing-sim import-cwru``)."""
     parser.add_argument('--channel', default='DE', choices=['DE', 'FE', 'BA'])
@@ -82,12 +108,14 @@ def add_import_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--bearing', default='6205', choices=['6205', '6203'],
                         help='geometry stored in the bag: 6205 (drive end, default) or 6203 '
                         '(fan end; for the FE channel and fan-end fault records)')
-    parser.add_argument('--namespace', default='/', help='topic namespace, e.g. /line3/pump7')
+    parser.add_argument('--namespace', default='/', type=_namespace,
+                        help='topic namespace, e.g. /line3/pump7')
     parser.add_argument('--batch-size', type=_positive_int, default=None,
                         help='samples per message (default: sample rate / 10)')
     parser.add_argument('--frame-id', default='bearing_housing')
-    parser.add_argument('--start-time', type=float, default=0.0, metavar='S',
-                        help='stamp of sample 0, s (CWRU files carry no clock)')
+    parser.add_argument('--start-time', type=_start_time, default=0.0, metavar='S',
+                        help='stamp of sample 0, s since the epoch, in [0, '
+                        f'{MAX_START_S}] (CWRU files carry no clock)')
 
 
 def import_options(args: argparse.Namespace) -> dict:
@@ -109,9 +137,9 @@ def _import_cwru(args) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     """Return the argument parser (``bearing-sim`` shares :func:`add_import_options`)."""
-    parser = argparse.ArgumentParser(prog='python -m bearing_sim_ros.bag',
-                                     description='Inspect, recover and import rosbag2 MCAP '
-                                                 'bags of bearing_sim_ros.')
+    parser = OneLineParser(prog='python -m bearing_sim_ros.bag',
+                           description='Inspect, recover and import rosbag2 MCAP bags of '
+                                       'bearing_sim_ros.')
     sub = parser.add_subparsers(dest='command', required=True)
     p = sub.add_parser('info', help='summarise a bag (refuses damaged files, says why)')
     p.add_argument('path')

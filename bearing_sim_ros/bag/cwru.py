@@ -328,9 +328,17 @@ def write_bag(rec: CwruRecord, out: os.PathLike | str, batch_size: int | None = 
     from rosbags.typesys import Stores, get_typestore
     if bearing not in BEARINGS:
         raise CwruError(f'bearing {bearing!r} is not one of {", ".join(BEARINGS)}')
+    from .names import name_problem
     batch = batch_size or max(1, rec.sample_rate // 10)
     if not 1 <= batch <= 120000:
         raise CwruError(f'batch_size {batch} must be in [1, 120000] samples')
+    problem = name_problem(namespace, 'namespace', absolute=True)
+    if problem:
+        raise CwruError(problem)
+    end_ns = start_ns + len(rec.accel_g) * 10**9 // rec.sample_rate
+    if not 0 <= start_ns or end_ns >= 2**31 * 10**9:
+        raise CwruError(f'start_ns {start_ns}: the stamps must lie in [0, 2^31) s, the range '
+                        "of a ROS stamp's seconds")
     store = get_typestore(Stores.ROS2_JAZZY)
     t = store.types
     fields = [t['sensor_msgs/msg/PointField'](name=n, offset=4 * i, datatype=FLOAT32, count=1)

@@ -330,6 +330,10 @@ def node_key_matches(key: str, node: str = 'bearing_sim') -> bool:
     return fnmatch.fnmatchcase(node, last)
 
 
+MAX_NESTING = 8
+"""Deepest nesting a parameter file may use (our names have at most two dots)."""
+
+
 def load_param_file(path, node: str = 'bearing_sim') -> dict[str, Any]:
     """Read a ROS 2 parameter file (``config/*.yaml``) into a flat ``{name: value}`` dict.
 
@@ -357,6 +361,8 @@ def load_param_file(path, node: str = 'bearing_sim') -> dict[str, Any]:
             raise ValueError(f'not valid YAML{line}: {problem}') from None
         except UnicodeDecodeError:
             raise ValueError('not a text file') from None
+        except RecursionError:
+            raise ValueError('nested too deep to be a parameter file') from None
     if not isinstance(doc, dict):
         raise ValueError('not a ROS parameter file (expected "<node>: ros__parameters:")')
     flat: dict[str, Any] = {}
@@ -365,6 +371,8 @@ def load_param_file(path, node: str = 'bearing_sim') -> dict[str, Any]:
         for key, value in tree.items():
             name = f'{prefix}{key}'
             if isinstance(value, Mapping):
+                if name.count('.') >= MAX_NESTING:
+                    raise ValueError(f'{name}...: nested deeper than any parameter name')
                 walk(name + '.', value)
             else:
                 flat[name] = value
@@ -378,5 +386,13 @@ def load_param_file(path, node: str = 'bearing_sim') -> dict[str, Any]:
                          f'{", ".join(repr(k) for k in doc)}); use "/**:" or "{node}:"')
     for key in matching:
         walk('', doc[key]['ros__parameters'])
+    for name, value in flat.items():
+        spec = SPEC_BY_NAME.get(name)
+        if spec is not None and spec.kind is float and isinstance(value, str):
+            # YAML 1.1 reads 1e3 (no dot) as text; rcl's parameter parser reads a number.
+            try:
+                flat[name] = float(value)
+            except ValueError:
+                pass
     validate(flat)
     return flat
