@@ -325,32 +325,49 @@ def cmd_import_cwru(args) -> int:
 
 
 def cmd_analyze(args) -> int:
-    """Run the envelope analyzer over a bag offline and give the verdict."""
+    """Run the envelope analyzer over every stream of a bag offline and give the verdicts."""
     import json
 
-    from bearing_sim_ros.offline import OfflineError, analyze_bag
+    from bearing_sim_ros.offline import OfflineError, analyze_bag_streams
 
     _plot_path(args.plot)
     try:
-        result = analyze_bag(args.bag, progress=None if args.json else Progress('analyze'))
+        results = analyze_bag_streams(args.bag, progress=None if args.json else
+                                      Progress('analyze'))
     except OfflineError as err:
         raise CliError(str(err)) from None
-    summary = result.to_json()
-    if args.plot:
-        _analysis_plot(args.plot, result)
-    if args.json:
-        print(json.dumps(summary))
-        return 0
-    print(f'{args.bag}: {summary["windows"]} windows at {result.sample_rate:g} Hz, shaft '
-          f'{summary["shaft_hz"]} Hz; verdict: {summary["verdict"]}')
-    for mode, m in summary['modes'].items():
-        print(f'  {mode:<6} {m["level"]:<5} expected {m["expected_hz"]} Hz, peak '
-              f'{m["peak_hz"]} Hz, SNR {m["snr_db"]} dB')
-    for event in result.events:
-        print(f'  stream: {event.message}')
-    if args.plot:
-        print(f'plot: {args.plot}')
+    for k, result in enumerate(results):
+        summary = result.to_json()
+        if args.plot:
+            _analysis_plot(_nth_path(args.plot, k, result.namespace, len(results)), result)
+        if args.json:
+            print(json.dumps(summary))
+            continue
+        where = '' if len(results) == 1 else f' {result.namespace}'
+        print(f'{args.bag}{where}: {summary["windows"]} windows at {result.sample_rate:g} Hz, '
+              f'shaft {summary["shaft_hz"]} Hz ({summary["speed_source"]}); verdict: '
+              f'{summary["verdict"]}')
+        for mode, m in summary['modes'].items():
+            print(f'  {mode:<6} {m["level"]:<5} expected {m["expected_hz"]} Hz, peak '
+                  f'{m["peak_hz"]} Hz, SNR {m["snr_db"]} dB')
+        for text in summary['input_problems'] + summary['notes']:
+            print(f'  note: {text}')
+        for event in result.events:
+            print(f'  stream: {event.message}')
+    if args.plot and not args.json:
+        paths = [_nth_path(args.plot, k, r.namespace, len(results))
+                 for k, r in enumerate(results)]
+        print(f'plot: {", ".join(paths)}')
     return 0
+
+
+def _nth_path(path: str, k: int, namespace: str, count: int) -> str:
+    """``path`` for one stream of ``count``: ``demo.png`` -> ``demo_line3_pump7.png``."""
+    import os
+    if count == 1:
+        return path
+    stem, ext = os.path.splitext(path)
+    return f'{stem}_{namespace.strip("/").replace("/", "_") or "root"}{ext}'
 
 
 def _analysis_plot(path: str, result) -> str:
@@ -448,9 +465,11 @@ def build_parser() -> argparse.ArgumentParser:
     ana = sub.add_parser('analyze', help='envelope analysis of a bag offline: verdict per mode',
                          description=cmd_analyze.__doc__)
     ana.add_argument('bag', metavar='BAG')
-    ana.add_argument('--json', action='store_true', help='print one JSON object: {"verdict": '
+    ana.add_argument('--json', action='store_true', help='print one JSON object per stream '
+                     '(namespace), one per line: {"namespace", "verdict": '
                      'outer|inner|ball|cage|healthy|unknown, "modes": {mode: {"level", '
-                     '"expected_hz", "peak_hz", "snr_db"}}, "shaft_hz", "windows"}')
+                     '"expected_hz", "peak_hz", "snr_db"}}, "shaft_hz", "speed_source", '
+                     '"windows", "input_problems", "notes"}')
     ana.add_argument('--plot', metavar='FILE.png', help='waveform, spectrum, envelope '
                      'spectrum with fault lines, alarm levels over time')
     ana.set_defaults(func=cmd_analyze)

@@ -140,6 +140,9 @@ class BagAnalysis:
     batches: list = field(default_factory=list)
     start_ns: int = 0
     events: list = field(default_factory=list)
+    namespace: str = '/'
+    speed_source: str = 'none'
+    notes: list = field(default_factory=list)
 
     def samples(self, start_ns: int | None = None, end_ns: int | None = None) -> np.ndarray:
         """Analysed channel of the batches stamped in [start_ns, end_ns) (all by default)."""
@@ -180,31 +183,68 @@ class BagAnalysis:
                         'expected_hz': num(expected),
                         'peak_hz': num(det.peak_hz) if det else None,
                         'snr_db': num(det.snr_db) if det else None}
-        return {'verdict': self.verdict(), 'modes': modes, 'shaft_hz': num(self.shaft_hz),
-                'windows': len(self.windows)}
+        problems = sorted({w.input_problem for w in self.windows if w.input_problem})
+        return {'namespace': self.namespace, 'verdict': self.verdict(), 'modes': modes,
+                'shaft_hz': num(self.shaft_hz), 'speed_source': self.speed_source,
+                'windows': len(self.windows), 'input_problems': problems,
+                'notes': list(self.notes)}
 
 
-def _topic(reader, suffix: str) -> str | None:
-    names = sorted(n for n in reader.topics if n == '/' + suffix or n.endswith('/' + suffix))
-    return names[0] if names else None
+ACCEL = 'vibration/accel'
+SPEED = 'vibration/shaft_speed'
 
 
-def analyze_bag(path: str, progress: Callable[[float], None] | None = None) -> BagAnalysis:
-    """Run the envelope analyzer over the bag's ``vibration/accel`` stream.
+def stream_namespaces(topics) -> list[str]:
+    """Namespaces of the ``vibration/accel`` topics among ``topics``, sorted (``/`` for root)."""
+    out = set()
+    for name in topics:
+        if name == '/' + ACCEL or name.endswith('/' + ACCEL):
+            out.add(name[:-len(ACCEL)].rstrip('/') or '/')
+    return sorted(out)
 
-    Shaft speed from ``vibration/shaft_speed`` (latest message at or before each batch),
-    sample rate from the metadata (``bearing_sim.geometry``/``parameters`` ``sample_rate``) or
-    from the batch stamps, bearing geometry from the metadata when present.
+
+def _in(namespace: str, relative: str) -> str:
+    return ('' if namespace == '/' else namespace) + '/' + relative
+
+
+def analyze_bag(path: str, progress: Callable[[float], None] | None = None,
+                namespace: str | None = None) -> BagAnalysis:
+    """Analyse the bag's one ``vibration/accel`` stream (or the one in ``namespace``).
+
+    See :func:`analyze_bag_streams`; a bag with several streams needs ``namespace``.
+    """
+    wanted = None if namespace is None else [namespace]
+    results = analyze_bag_streams(path, progress, wanted)
+    if len(results) > 1:
+        raise OfflineError(f'{path}: holds {len(results)} streams ('
+                           f'{", ".join(r.namespace for r in results)}); choose a namespace')
+    return results[0]
+
+
+def analyze_bag_streams(path: str, progress: Callable[[float], None] | None = None,
+                        namespaces: list[str] | None = None) -> list[BagAnalysis]:
+    """Run the envelope analyzer over every ``vibration/accel`` stream of the bag.
+
+    Each stream is paired with the topics of its own namespace only: ``/b/vibration/accel``
+    with ``/b/vibration/shaft_speed`` (latest message at or before each batch), never with
+    another namespace's speed. Without a speed topic in its namespace, the speed recorded in
+    the bag's metadata for that namespace is used (``shaft_speed_rpm`` of the parameters record
+    of a simulated or recorded run, ``rpm`` of an imported CWRU record), and the result says
+    so; a stream with neither is refused. Sample rate from the metadata or from the batch
+    stamps, bearing geometry from the metadata when present.
+
+    Raises
+    ------
+    OfflineError
+        One line: unreadable or damaged bag, no stream, a stream without any speed, metadata
+        records that disagree.
     """
     from rosbags.typesys import Stores, get_typestore
 
     from .bag.errors import BagError
     from .bag.layout import LayoutError, decode_points, stamp_ns
     from .bag.reader import BagReader
-    from .dsp.config import AnalyzerConfig
     from .dsp.frequencies import BEARING_KEYS, geometry_from_params
-    from .dsp.streaming import StreamingAnalyzer
-    from .model.params import ParameterError
 
     if not os.path.exists(path):
         raise OfflineError(f'{path}: no such file or directory')
@@ -212,19 +252,83 @@ def analyze_bag(path: str, progress: Callable[[float], None] | None = None) -> B
         reader = BagReader(path)
     except (BagError, ValueError, OSError) as err:
         raise OfflineError(f'{path}: not a readable bag: {err}') from None
-    accel_topic = _topic(reader, 'vibration/accel')
-    if accel_topic is None:
+    found = stream_namespaces(reader.topics)
+    if not found:
         raise OfflineError(f'{path}: the bag has no vibration/accel topic '
                            f'(topics: {", ".join(sorted(reader.topics)) or "none"})')
-    speed_topic = _topic(reader, 'vibration/shaft_speed')
-    # MCAP metadata records carry no CRC: a damaged byte there would silently move every fault
-    # line (a pitch diameter of 0.03104 instead of 0.03904 puts 2 x BSF on BPFO). Our records
-    # carry a digest (bag/seal.py) and the reader refuses a record that does not match it; for
-    # bags without digests, a recording holds both records, written from the same read-only
-    # values, so they must agree.
+    if namespaces is not None:
+        missing = [ns for ns in namespaces if ns not in found]
+        if missing:
+            raise OfflineError(f'{path}: no vibration/accel in {", ".join(missing)} (streams: '
+                               f'{", ".join(found)})')
+        found = list(namespaces)
+    meta, meta_ns = _metadata(reader, path)
+    bearing = {k: meta[k] for k in BEARING_KEYS if k in meta}
+    streams = {}
+    for ns in found:
+        accel, speed = _in(ns, ACCEL), _in(ns, SPEED)
+        stream = _Stream(BagAnalysis(path=path, sample_rate=float(meta.get('sample_rate') or 0),
+                                     shaft_hz=None, geometry=geometry_from_params(bearing),
+                                     namespace=ns), accel, bearing)
+        own_meta = meta_ns is None or meta_ns == ns or len(found) == 1
+        if speed in reader.topics:
+            stream.result.speed_source = speed
+        else:
+            rpm = _recorded_rpm(meta) if own_meta else None
+            if rpm is None:
+                raise OfflineError(f'{path}: stream {accel} has no {speed} and the bag records '
+                                   'no shaft speed for it; not analysed (no fault line is '
+                                   'known without a speed)')
+            stream.fixed_shaft_hz = rpm / 60.0
+            stream.result.speed_source = f'metadata ({rpm:g} rpm)'
+            stream.result.notes.append(
+                f'no {speed} in the bag: the recorded {rpm:g} rpm is used for the whole stream')
+        if not own_meta:
+            stream.result.notes.append(
+                f"the bag's geometry and parameter records describe the bearing in {meta_ns}; "
+                f'used for {ns} too')
+        streams[accel] = stream
+    speeds = {_in(ns, SPEED): streams[_in(ns, ACCEL)] for ns in found
+              if _in(ns, SPEED) in reader.topics}
+    store = get_typestore(Stores.ROS2_JAZZY)
+    total = max(1, sum(reader.topics[a].message_count for a in streams))
+    done = 0
+    topic = None
+    try:
+        for msg in reader.messages([*streams, *speeds]):
+            topic = msg.topic
+            if topic in speeds:
+                rad_s = float(store.deserialize_cdr(msg.data, msg.type).data)
+                speeds[topic].shaft_hz = rad_s / (2 * math.pi) if rad_s > 0 else None
+                continue
+            cloud = store.deserialize_cdr(msg.data, msg.type)
+            streams[topic].push(decode_points(cloud), stamp_ns(cloud.header.stamp))
+            done += 1
+            if progress is not None:
+                progress(done / total)
+    except BagError as err:
+        raise OfflineError(str(err)) from None
+    except (LayoutError, ValueError, KeyError, AttributeError) as err:
+        raise OfflineError(f'{path}: cannot decode {topic}: {err}') from None
+    return [stream.finish() for stream in streams.values()]
+
+
+def _metadata(reader, path: str) -> tuple[dict, str | None]:
+    """Return the bag's parameters + geometry (+ CWRU) records merged, and their namespace.
+
+    MCAP metadata records carry no CRC: a damaged byte there would silently move every fault
+    line (a pitch diameter of 0.03104 instead of 0.03904 puts 2 x BSF on BPFO). Our records
+    carry a digest (bag/seal.py) and the reader refuses a record that does not match it; for
+    bags without digests, a recording holds both records, written from the same read-only
+    values, so they must agree.
+    """
+    from .bag.errors import BagError
+
     try:
         params = runinfo.decoded(reader.metadata_record(runinfo.PARAMETERS))
         geometry = runinfo.decoded(reader.metadata_record(runinfo.GEOMETRY))
+        cwru = runinfo.decoded(reader.metadata_record(runinfo.CWRU))
+        run = runinfo.decoded(reader.metadata_record(runinfo.RUN))
     except BagError as err:
         raise OfflineError(f'{err} Not analysed: the fault frequencies depend on it.') from None
     for key in sorted(set(params) & set(geometry)):
@@ -232,64 +336,73 @@ def analyze_bag(path: str, progress: Callable[[float], None] | None = None) -> B
             raise OfflineError(f'{path}: the metadata records {runinfo.PARAMETERS} and '
                                f'{runinfo.GEOMETRY} disagree on {key} ({params[key]!r} vs '
                                f'{geometry[key]!r}): the bag is damaged; not analysed')
-    meta = {**params, **geometry}
-    bearing = {k: meta[k] for k in BEARING_KEYS if k in meta}
-    rate = meta.get('sample_rate')
-    store = get_typestore(Stores.ROS2_JAZZY)
-    wanted = [accel_topic] + ([speed_topic] if speed_topic else [])
-    total = max(1, reader.topics[accel_topic].message_count)
-    analyzer = None
-    result = BagAnalysis(path=path, sample_rate=float(rate or 0), shaft_hz=None,
-                         geometry=geometry_from_params(bearing))
-    shaft_hz = None
-    pending = []      # batches before the sample rate is known from the stamps
-    done = 0
-    try:
-        for msg in reader.messages(wanted):
-            if msg.topic == speed_topic:
-                rad_s = float(store.deserialize_cdr(msg.data, msg.type).data)
-                shaft_hz = rad_s / (2 * math.pi) if rad_s > 0 else None
-                continue
-            cloud = store.deserialize_cdr(msg.data, msg.type)
-            points = decode_points(cloud)
-            stamp = stamp_ns(cloud.header.stamp)
-            if not rate:
-                pending.append((points, stamp, shaft_hz))
-                if len(pending) < 2:
-                    continue
-                dt = pending[1][1] - pending[0][1]
-                if dt <= 0:
-                    raise OfflineError(f'{path}: accel stamps do not increase; no sample rate '
-                                       'in the metadata either')
-                rate = int(round(len(pending[0][0]) * 1e9 / dt))
-                result.sample_rate = float(rate)
-            if analyzer is None:
-                try:
-                    config = AnalyzerConfig.from_params({**bearing, 'sample_rate': int(rate)})
-                except ParameterError as err:
-                    raise OfflineError(f'{path}: metadata: {err}') from None
-                analyzer = StreamingAnalyzer(config)
-                result.start_ns = pending[0][1] if pending else stamp
-            batches = pending or [(points, stamp, shaft_hz)]
-            pending = []
-            for pts, st, sh in batches:
-                out = analyzer.push(pts, st, float(rate), sh)
-                result.batches.append((st, pts[:, 1 if config.channel == 'y' else 0]))
-                result.events.extend(out.events)
-                for w in out.windows:
-                    result.windows.append(w)
-                    if w.trusted:
-                        result.last_trusted = w
-                        result.shaft_hz = w.shaft_hz
-                done += 1
-                if progress is not None:
-                    progress(done / total)
-    except BagError as err:
-        raise OfflineError(str(err)) from None
-    except (LayoutError, ValueError, KeyError, AttributeError) as err:
-        raise OfflineError(f'{path}: cannot decode {accel_topic}: {err}') from None
-    if analyzer is not None:
-        result.levels = analyzer.levels
-    if result.shaft_hz is None and shaft_hz is not None:
-        result.shaft_hz = shaft_hz
-    return result
+    namespace = run.get('namespace') if run else None
+    return {**{f'cwru.{k}': v for k, v in cwru.items()}, **params, **geometry}, namespace
+
+
+def _recorded_rpm(meta: Mapping[str, Any]) -> float | None:
+    """Return the shaft speed the metadata records (parameters or CWRU record), rpm, or None."""
+    for key in ('shaft_speed_rpm', 'cwru.rpm'):
+        try:
+            rpm = float(meta[key])
+        except (KeyError, TypeError, ValueError):
+            continue
+        if math.isfinite(rpm) and rpm > 0:
+            return rpm
+    return None
+
+
+class _Stream:
+    """One namespace's accel stream through its own :class:`StreamingAnalyzer`."""
+
+    def __init__(self, result: BagAnalysis, topic: str, bearing: Mapping[str, Any]):
+        self.result, self.topic, self.bearing = result, topic, bearing
+        self.shaft_hz: float | None = None          # latest vibration/shaft_speed
+        self.fixed_shaft_hz: float | None = None    # from the metadata, when no speed topic
+        self.analyzer = None
+        self.config = None
+        self.pending: list = []                     # batches until the stamps give the rate
+
+    def push(self, points: np.ndarray, stamp: int) -> None:
+        from .dsp.config import AnalyzerConfig
+        from .dsp.streaming import StreamingAnalyzer
+        from .model.params import ParameterError
+
+        result = self.result
+        shaft = self.fixed_shaft_hz if self.fixed_shaft_hz is not None else self.shaft_hz
+        if not result.sample_rate:
+            self.pending.append((points, stamp, shaft))
+            if len(self.pending) < 2:
+                return
+            dt = self.pending[1][1] - self.pending[0][1]
+            if dt <= 0:
+                raise OfflineError(f'{result.path}: {self.topic} stamps do not increase; no '
+                                   'sample rate in the metadata either')
+            result.sample_rate = float(int(round(len(self.pending[0][0]) * 1e9 / dt)))
+        if self.analyzer is None:
+            try:
+                self.config = AnalyzerConfig.from_params(
+                    {**self.bearing, 'sample_rate': int(result.sample_rate)})
+            except ParameterError as err:
+                raise OfflineError(f'{result.path}: metadata: {err}') from None
+            self.analyzer = StreamingAnalyzer(self.config)
+            result.start_ns = self.pending[0][1] if self.pending else stamp
+        batches, self.pending = self.pending or [(points, stamp, shaft)], []
+        for pts, st, sh in batches:
+            out = self.analyzer.push(pts, st, result.sample_rate, sh)
+            result.batches.append((st, pts[:, 1 if self.config.channel == 'y' else 0]))
+            result.events.extend(out.events)
+            for w in out.windows:
+                result.windows.append(w)
+                if w.trusted:
+                    result.last_trusted = w
+                    result.shaft_hz = w.shaft_hz
+
+    def finish(self) -> BagAnalysis:
+        result = self.result
+        if self.analyzer is not None:
+            result.levels = self.analyzer.levels
+        last = self.fixed_shaft_hz if self.fixed_shaft_hz is not None else self.shaft_hz
+        if result.shaft_hz is None and last is not None:
+            result.shaft_hz = last
+        return result

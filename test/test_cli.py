@@ -159,7 +159,10 @@ def _analyze_json(bag):
     assert out.returncode == 0, out.stderr
     assert len(out.stdout.strip().splitlines()) == 1
     result = json.loads(out.stdout)
-    assert set(result) == {'verdict', 'modes', 'shaft_hz', 'windows'}
+    assert set(result) == {'namespace', 'verdict', 'modes', 'shaft_hz', 'speed_source',
+                           'windows', 'input_problems', 'notes'}
+    assert result['namespace'] == '/' and result['speed_source'] == '/vibration/shaft_speed'
+    assert result['input_problems'] == [] and result['notes'] == []
     assert set(result['modes']) == {'outer', 'inner', 'ball', 'cage'}
     for mode in result['modes'].values():
         assert set(mode) == {'level', 'expected_hz', 'peak_hz', 'snr_db'}

@@ -249,6 +249,10 @@ class WindowResult:
     detections: dict[str, ModeDetection]
     levels: dict[str, int]
     changed: tuple[str, ...]
+    input_problem: str | None = None
+    """Why no alarm was evaluated although samples and a speed came: a dead or flat sensor
+    (``'sensor dead/flat: ...'``) or a speed whose fault lines this stream cannot show
+    (``'shaft speed ...'``); None otherwise."""
 
 
 @dataclass
@@ -340,12 +344,21 @@ class StreamingAnalyzer:
             raise ValueError('samples: the batch is empty (N = 0)')
         if x.dtype.kind not in 'biuf':
             raise ValueError(f'samples: expected real numbers, got dtype {x.dtype}')
-        x = x.astype(float)
-        finite = np.isfinite(x)
+        # Every field is checked, not only the analysed one: a batch with NaN in accel_x is
+        # broken as a whole, whichever axis this analyzer reads.
+        finite = np.isfinite(arr.astype(float))
         if not np.all(finite):
-            bad = np.flatnonzero(~finite)
-            raise ValueError(f'samples: the batch holds {bad.size} NaN or infinite values '
-                             f'(first at index {bad[0]}); batch rejected, window untouched')
+            if arr.ndim == 2 and arr.shape[1] == 2:
+                names, per_field = ('accel_x', 'accel_y'), np.sum(~finite, axis=0)
+            else:
+                names, per_field = ('samples',), [np.sum(~finite)]
+            counts = ', '.join(f'{int(c)} in {n}' for c, n in zip(per_field, names, strict=True)
+                               if c)
+            first = int(np.flatnonzero(~finite.reshape(finite.shape[0], -1).all(axis=1))[0])
+            raise ValueError(f'samples: the batch holds {int(np.sum(~finite))} NaN or infinite '
+                             f'values ({counts}; first at sample {first}); batch rejected, '
+                             'window untouched')
+        x = x.astype(float)
         peak = float(np.max(np.abs(x)))
         if peak > MAX_ABS_SAMPLE:
             raise ValueError(f'samples: |value| {peak:g} exceeds {MAX_ABS_SAMPLE:g} m/s^2 '
@@ -433,6 +446,19 @@ class StreamingAnalyzer:
                  ) -> WindowResult:
         cfg = self.config
         fs = self._fs
+        start = _time_ns(self._start_ns, end_index - cfg.window_samples, fs)
+        end = _time_ns(self._start_ns, end_index, fs)
+        problem = flat_sensor(block)
+        if problem is not None:
+            # Nothing to demodulate: no band, no spectrum, no alarm (and no kurtogram error).
+            empty = np.zeros(0)
+            return WindowResult(start, end, fs, empty, empty,
+                                BandChoice(0.0, 0.0, float('nan'), float('nan')), shaft_hz,
+                                False, {}, self.levels, (), problem)
+        if shaft_hz is not None:
+            problem = speed_problem(cfg, shaft_hz, fs, block.size)
+            if problem is not None:
+                shaft_hz = None
         res = analyse_block(block, fs, cfg, shaft_hz)
         keep = res.freqs_hz <= cfg.spectrum_max_hz
         changed = []
@@ -442,11 +468,52 @@ class StreamingAnalyzer:
                 if self.alarms[m].update(det.level):
                     changed.append(m)
         return WindowResult(
-            start_ns=_time_ns(self._start_ns, end_index - cfg.window_samples, fs),
-            end_ns=_time_ns(self._start_ns, end_index, fs), sample_rate=fs,
+            start_ns=start, end_ns=end, sample_rate=fs,
             freqs_hz=res.freqs_hz[keep], amplitude=res.amplitude[keep], band=res.band,
             shaft_hz=shaft_hz, trusted=trusted, detections=res.detections,
-            levels=self.levels, changed=tuple(changed))
+            levels=self.levels, changed=tuple(changed), input_problem=problem)
+
+
+FLAT_STD = 1e-6
+"""Standard deviation below which a window is a dead or stuck sensor, m/s^2: 0.1 ug, an order
+below the noise floor of any accelerometer (the quietest piezoelectric ones are near 1 ug)."""
+
+
+def flat_sensor(block: np.ndarray) -> str | None:
+    """Return why ``block`` cannot be a live accelerometer (constant or nearly), or None."""
+    std = float(np.std(block))
+    if std >= FLAT_STD:
+        return None
+    return (f'sensor dead/flat: the window of {block.size} samples is constant at '
+            f'{float(np.mean(block)):.6g} m/s^2 (standard deviation {std:.3g} < '
+            f'{FLAT_STD:g} m/s^2); alarms not evaluated')
+
+
+MIN_LINE_BINS = 3
+"""A fault line must lie at least this many envelope-spectrum bins above 0 Hz to be resolved."""
+
+
+def speed_problem(config: AnalyzerConfig, shaft_hz: float, fs: float, n: int) -> str | None:
+    """Return why no fault line can be read at ``shaft_hz`` from this stream, or None.
+
+    The highest fundamental (the inner race's, with its shaft sideband) must lie below half of
+    the widest demodulation band (``band.max_fraction`` x fs): the squared envelope of a band
+    B passes a modulation f with weight (B - f) / B, so above B/2 less than half of a line is
+    left. And it must lie at least :data:`MIN_LINE_BINS` bins of the window above 0 Hz.
+    """
+    lines = fault_lines(config.geometry, shaft_hz)
+    top = max(ln.fundamental_hz + ln.sideband_hz for ln in lines.values())
+    limit = 0.5 * config.band_max_fraction * fs
+    if top > limit:
+        return (f'shaft speed {shaft_hz:.6g} Hz refused: its fault lines reach {top:.6g} Hz, '
+                f'above {limit:.6g} Hz, half the usable band of a {fs:g} Hz stream '
+                f'({shaft_hz * limit / top * 60:.6g} rpm at most); alarms not evaluated')
+    resolution = fs / n
+    if top < MIN_LINE_BINS * resolution:
+        return (f'shaft speed {shaft_hz:.6g} Hz refused: its highest fault line {top:.3g} Hz is '
+                f'within {MIN_LINE_BINS} bins of 0 Hz in a {n / fs:g} s window; use a longer '
+                'window_s; alarms not evaluated')
+    return None
 
 
 CHANNEL_INDEX = {'x': 0, 'y': 1}

@@ -176,6 +176,12 @@ class EnvelopeAnalyzer(Node):
 
     def _publish_window(self, w: WindowResult, frame_id: str, source: str) -> None:
         self._counts['windows'] += 1
+        if w.input_problem:
+            # A dead sensor or an impossible speed is the input's fault, said on its status.
+            self._input_level = DiagnosticStatus.ERROR
+            self._input_message = w.input_problem
+            topic = source if w.input_problem.startswith('shaft speed') else 'vibration/accel'
+            self.get_logger().warning(f'{topic}: {w.input_problem}', throttle_duration_sec=5.0)
         stamp = layout.split_ns(w.end_ns)
         cloud = PointCloud2()
         cloud.header.stamp.sec, cloud.header.stamp.nanosec = stamp
@@ -196,11 +202,12 @@ class EnvelopeAnalyzer(Node):
             common = [_kv('shaft_hz', shaft), _kv('speed_source', source), _kv('band_hz', band),
                       _kv('band_kurtosis', float(w.band.kurtosis))]
             if not w.trusted:
-                self._statuses[m] = self._mode_status(
-                    m, DiagnosticStatus.STALE,
+                why = w.input_problem or (
                     'alarm not evaluated: no shaft speed (vibration/shaft_speed silent for '
                     f'speed_timeout_s = {self._params["speed_timeout_s"]:g} s and '
-                    'speed_fallback_rpm = 0); fault frequencies unknown',
+                    'speed_fallback_rpm = 0); fault frequencies unknown')
+                self._statuses[m] = self._mode_status(
+                    m, DiagnosticStatus.STALE, why,
                     [_kv('expected_hz', 'nan'), _kv('peak_hz', 'nan'), _kv('snr_db', 'nan'),
                      _kv('harmonics', '0'), *common, _kv('trusted', 'false')])
                 continue
