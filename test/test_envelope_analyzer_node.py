@@ -310,3 +310,14 @@ def test_an_integer_for_a_float_parameter_is_taken_as_that_number(ros):
     node = ros.add(EnvelopeAnalyzer(context=ros.context,
                                     parameter_overrides=[Parameter('window_s', value=2)]))
     assert node.get_parameter('window_s').value == 2.0
+
+
+def test_a_misspelt_parameter_is_named_not_silently_ignored(ros):
+    from rclpy.parameter import Parameter
+
+    from bearing_sim_ros.nodes.descriptors import warn_unknown_overrides
+    from bearing_sim_ros.nodes.envelope_analyzer import EnvelopeAnalyzer
+
+    node = ros.add(EnvelopeAnalyzer(context=ros.context, parameter_overrides=[
+        Parameter('window_z', value=2.0), Parameter('use_sim_time', value=False)]))
+    assert warn_unknown_overrides(node) == ['window_z']

@@ -41,7 +41,7 @@ from bearing_sim_ros.bag.simstream import (
 from bearing_sim_ros.model import BearingSimulator, ParameterError
 from bearing_sim_ros.model.params import SPEC_BY_NAME, SPECS
 from bearing_sim_ros.model.simulator import ModelDivergedError
-from bearing_sim_ros.nodes.descriptors import NodeParameterError, declare
+from bearing_sim_ros.nodes.descriptors import NodeParameterError, declare, warn_unknown_overrides
 from bearing_sim_ros.nodes.graph import publishers_on
 from bearing_sim_ros.nodes.runtime import exit_if_help, spin_nodes
 
@@ -70,6 +70,7 @@ class BearingSimNode(Node):
         except ParameterError as err:       # a cross-field rule or the model's own checks
             raise NodeParameterError(f'{self.get_name()}: invalid parameter {err}') from None
         self.sample_rate = self.sim.sample_rate
+        warn_unknown_overrides(self)
         self.batch_size = values['batch_size']
         self.frame_id = values['frame_id']
         self.time_scale = values['time_scale']

@@ -86,3 +86,30 @@ def declare(node: Node, spec: ParamSpec, read_only: bool = False,
         reason = ' '.join(str(err).split())
         raise NodeParameterError(f'{node.get_name()}: invalid parameter {spec.name} '
                            f'({spec.range_text()}): {reason}') from None
+
+
+ROS_OWN_PARAMETERS = ('use_sim_time', 'start_type_description_service')
+"""Parameters rclpy declares on every node (and ``qos_overrides.*`` of QoS overriding)."""
+
+
+def warn_unknown_overrides(node: Node) -> list[str]:
+    """Log one warning naming the ``-p`` / params-file entries this node has no parameter for.
+
+    ROS leaves them out silently (a typo such as ``radial_lod`` would change nothing); the
+    ``bearing-sim`` CLI refuses them. A node cannot refuse them, as a ``/**`` file may hold
+    entries for other nodes, but it says so, with the closest names. Returns the names.
+    """
+    import difflib
+
+    declared = set(node._parameters)
+    unknown = sorted(name for name in node._parameter_overrides
+                     if name not in declared and name not in ROS_OWN_PARAMETERS
+                     and not name.startswith('qos_overrides.'))
+    if unknown:
+        hints = []
+        for name in unknown:
+            close = difflib.get_close_matches(name, declared, n=1)
+            hints.append(f'{name} (did you mean {close[0]}?)' if close else name)
+        node.get_logger().warning(f'ignoring parameter(s) this node does not have: '
+                                  f'{", ".join(hints)}')
+    return unknown

@@ -36,7 +36,7 @@ from bearing_sim_ros.dsp import config as dsp_config
 from bearing_sim_ros.dsp.frequencies import MODE_LABELS, MODES
 from bearing_sim_ros.dsp.streaming import StreamingAnalyzer, WindowResult
 from bearing_sim_ros.model.params import ParameterError
-from bearing_sim_ros.nodes.descriptors import NodeParameterError, declare
+from bearing_sim_ros.nodes.descriptors import NodeParameterError, declare, warn_unknown_overrides
 from bearing_sim_ros.nodes.graph import publishers_on
 from bearing_sim_ros.nodes.runtime import exit_if_help, spin_nodes
 
@@ -62,6 +62,7 @@ class EnvelopeAnalyzer(Node):
         except ParameterError as err:       # a cross-field rule
             raise NodeParameterError(f'{self.get_name()}: invalid parameter {err}') from None
         self._analyzer = StreamingAnalyzer(dsp_config.AnalyzerConfig.from_params(self._params))
+        warn_unknown_overrides(self)
         self.add_on_set_parameters_callback(self._on_set_parameters)
 
         self._speed_rad_s: float | None = None
