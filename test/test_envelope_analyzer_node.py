@@ -321,3 +321,17 @@ def test_a_misspelt_parameter_is_named_not_silently_ignored(ros):
     node = ros.add(EnvelopeAnalyzer(context=ros.context, parameter_overrides=[
         Parameter('window_z', value=2.0), Parameter('use_sim_time', value=False)]))
     assert warn_unknown_overrides(node) == ['window_z']
+
+
+def test_a_params_file_for_another_node_name_is_named(ros, tmp_path):
+    from bearing_sim_ros.nodes.descriptors import params_files, warn_files_without_entry
+    from bearing_sim_ros.nodes.envelope_analyzer import EnvelopeAnalyzer
+
+    wrong, right = tmp_path / 'wrong.yaml', tmp_path / 'right.yaml'
+    wrong.write_text('envelope_analyser:\n  ros__parameters:\n    window_s: 2.0\n')
+    right.write_text('/**:\n  ros__parameters:\n    window_s: 2.0\n')
+    argv = ['--ros-args', '--params-file', str(wrong), '--params-file', str(right), '--',
+            '--params-file', 'not-ros']
+    assert params_files(argv) == [str(wrong), str(right)]
+    node = ros.add(EnvelopeAnalyzer(context=ros.context))
+    assert warn_files_without_entry(node, params_files(argv)) == [str(wrong)]

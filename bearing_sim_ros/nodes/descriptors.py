@@ -113,3 +113,43 @@ def warn_unknown_overrides(node: Node) -> list[str]:
         node.get_logger().warning(f'ignoring parameter(s) this node does not have: '
                                   f'{", ".join(hints)}')
     return unknown
+
+
+def params_files(argv) -> list[str]:
+    """Return the ``--params-file FILE`` arguments among the ROS arguments of ``argv``."""
+    files, in_ros = [], False
+    argv = list(argv)
+    for i, arg in enumerate(argv):
+        if arg == '--ros-args':
+            in_ros = True
+        elif in_ros and arg == '--':
+            in_ros = False
+        elif in_ros and arg == '--params-file' and i + 1 < len(argv):
+            files.append(argv[i + 1])
+    return files
+
+
+def warn_files_without_entry(node: Node, files) -> list[str]:
+    """Warn about parameter files that hold no entry for ``node`` (ROS skips them silently).
+
+    A file written for ``bearing_simm:`` changes nothing on ``bearing_sim``; this says so, with
+    the entries the file has. Returns the files warned about.
+    """
+    import yaml
+
+    from bearing_sim_ros.model.params import node_key_matches
+
+    missed = []
+    for path in files:
+        try:
+            with open(path, encoding='utf-8') as fh:
+                doc = yaml.safe_load(fh)
+        except (OSError, yaml.YAMLError, UnicodeDecodeError, RecursionError):
+            continue        # rcl itself refuses an unreadable file before the node exists
+        if isinstance(doc, dict) and not any(node_key_matches(k, node.get_name()) for k in doc):
+            missed.append(path)
+            entries = ', '.join(repr(k) for k in doc)
+            node.get_logger().warning(f'--params-file {path} has no entry for this node '
+                                      f'({node.get_name()}); entries: {entries}; use "/**:" or '
+                                      f'"{node.get_name()}:"')
+    return missed

@@ -25,7 +25,11 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
-from bearing_sim_ros.nodes.descriptors import NodeParameterError
+from bearing_sim_ros.nodes.descriptors import (
+    NodeParameterError,
+    params_files,
+    warn_files_without_entry,
+)
 
 ROS_ARGS_HELP = """\
 ROS arguments (everything from --ros-args on belongs to ROS, up to a lone --):
@@ -168,7 +172,9 @@ def spin_nodes(make_nodes: Callable[[], Sequence[Node]], args=None,
     status = 0
     try:
         nodes = make_nodes()
+        files = params_files(sys.argv[1:] if args is None else args)
         for node in nodes:
+            warn_files_without_entry(node, files)
             executor.add_node(node)
         deadline = None if duration is None else time.monotonic() + duration
         while not stop.is_set() and rclpy.ok():
