@@ -81,15 +81,41 @@ def scenario(config: str | None, sets: Sequence[str], default_config: str | None
     return values
 
 
+def config_dirs() -> list[str]:
+    """Folders that hold the package's ``config/*.yaml``, in the order they are searched.
+
+    The package's share directory first, as a ROS install finds it (ament index: a colcon
+    workspace or /opt/ros), then the source tree this module runs from, then the share folder
+    of a pip/venv install.
+    """
+    import os
+
+    dirs = []
+    try:
+        from ament_index_python.packages import (
+            PackageNotFoundError,
+            get_package_share_directory,
+        )
+        try:
+            dirs.append(os.path.join(get_package_share_directory('bearing_sim_ros'), 'config'))
+        except (PackageNotFoundError, OSError):     # OSError: AMENT_PREFIX_PATH unset
+            pass
+    except ImportError:      # no ament index (a plain pip install)
+        pass
+    here = os.path.dirname(os.path.abspath(__file__))
+    dirs += [os.path.normpath(os.path.join(here, '..', 'config')),
+             os.path.join(sys.prefix, 'share', 'bearing_sim_ros', 'config')]
+    return dirs
+
+
 def _resolve_config(path: str) -> str:
     """Return the path as given, or the file of that name in the package's config/."""
     import os
 
     if os.path.exists(path):
         return path
-    here = os.path.dirname(os.path.abspath(__file__))
-    for candidate in (os.path.join(here, '..', 'config', path),
-                      os.path.join(sys.prefix, 'share', 'bearing_sim_ros', 'config', path)):
+    for folder in config_dirs():
+        candidate = os.path.join(folder, path)
         if os.path.exists(candidate):
             return candidate
     return path

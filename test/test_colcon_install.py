@@ -71,3 +71,20 @@ def test_installed_executable_starts_a_publishing_node(workspace, ros, processes
     assert ros.spin_until(lambda: len(got) >= 3, timeout=60.0), processes.log_of(proc)
     assert got[0].width == 1200
     assert processes.stop(proc) == 0
+
+
+def test_installed_cli_finds_its_config_in_the_share_directory(workspace, tmp_path):
+    """From a folder outside the repository, as a user of the install runs it."""
+    share = workspace / 'install' / 'bearing_sim_ros' / 'share' / 'bearing_sim_ros'
+    setup = workspace / 'install' / 'setup.bash'
+    resolve = ws_env_run(workspace, f'cd {tmp_path} && {sys.executable} -c "from '
+                         'bearing_sim_ros.cli import _resolve_config as r; '
+                         'print(r(\'demo_outer_race.yaml\'))"')
+    assert resolve.returncode == 0, resolve.stderr
+    assert Path(resolve.stdout.strip()) == share / 'config' / 'demo_outer_race.yaml'
+    exe = workspace / 'install/bearing_sim_ros/lib/bearing_sim_ros/bearing-sim'
+    out = subprocess.run(['bash', '-c', f'source {setup} && cd {tmp_path} && {exe} simulate '
+                          '--config demo_outer_race.yaml --duration 1 --out bag'],
+                         capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stdout + out.stderr
+    assert (tmp_path / 'bag' / 'metadata.yaml').is_file()
