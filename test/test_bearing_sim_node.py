@@ -142,7 +142,6 @@ BAD_CHANGES = [
     ({'defect.location': 'cage'}, 'defect.location'),
     ({'shaft_speed_rpm': 50000.0}, 'shaft_speed_rpm'),
     ({'radial_load': 'heavy'}, 'type'),
-    ({'shaft_speed_rpm': 1800}, 'type'),             # an integer for a double parameter
     ({'sample_rate': 48000}, 'sample_rate'),          # read-only
     ({'bearing.ball_count': 10}, 'bearing.ball_count'),
 ]
@@ -250,7 +249,8 @@ def test_edges_of_the_ranges_run_live_and_at_start_up(ros, processes):
     assert float(sink.truth[-1]['radial_load']) == 800.0      # -p with an integer: a double
     # 4000 N on three balls at 12000 rpm is more than 9 steps per sample can integrate: it
     # is refused in the reply, and the stream goes on.
-    for change, refusal in (({'radial_load': 12.0}, None), ({'radial_load': 10.0}, None),
+    for change, refusal in (({'radial_load': 12}, None),    # an integer for a double: 12.0
+                            ({'radial_load': 10.0}, None),
                             ({'shaft_speed_rpm': 12000.0}, None),
                             ({'radial_load': 4000.0}, 'solver.substeps: 9 RK4 steps')):
         (result,) = set_params(ros, node, '/bearing_sim', change)
@@ -259,6 +259,7 @@ def test_edges_of_the_ranges_run_live_and_at_start_up(ros, processes):
         n = len(sink.batches)
         assert ros.spin_until(lambda n=n: len(sink.batches) >= n + 3, timeout=20.0), \
             processes.log_of(proc)
+    assert any(float(t['radial_load']) == 12.0 for t in sink.truth)
     samples = sink.samples()
     assert np.all(np.isfinite(samples)) and np.max(np.abs(samples)) < 1e5
     assert_contiguous(sink.stamps())

@@ -335,3 +335,17 @@ def test_a_params_file_for_another_node_name_is_named(ros, tmp_path):
     assert params_files(argv) == [str(wrong), str(right)]
     node = ros.add(EnvelopeAnalyzer(context=ros.context))
     assert warn_files_without_entry(node, params_files(argv)) == [str(wrong)]
+
+
+def test_a_live_integer_for_a_float_parameter_is_taken_as_that_number(ros):
+    from rclpy.parameter import Parameter
+
+    from bearing_sim_ros.nodes.envelope_analyzer import EnvelopeAnalyzer
+
+    node = ros.add(EnvelopeAnalyzer(context=ros.context))
+    (result,) = node.set_parameters([Parameter('window_s', value=2)])
+    assert result.successful, result.reason
+    assert node.get_parameter('window_s').value == 2.0
+    assert node.get_parameter('window_s').type_ == Parameter.Type.DOUBLE
+    (result,) = node.set_parameters([Parameter('detect.min_harmonics', value=2.0)])
+    assert not result.successful            # a double for an integer is still refused

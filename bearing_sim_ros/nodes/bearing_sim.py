@@ -41,7 +41,12 @@ from bearing_sim_ros.bag.simstream import (
 from bearing_sim_ros.model import BearingSimulator, ParameterError
 from bearing_sim_ros.model.params import SPEC_BY_NAME, SPECS
 from bearing_sim_ros.model.simulator import ModelDivergedError
-from bearing_sim_ros.nodes.descriptors import NodeParameterError, declare, warn_unknown_overrides
+from bearing_sim_ros.nodes.descriptors import (
+    NodeParameterError,
+    accept_integers_for_doubles,
+    declare,
+    warn_unknown_overrides,
+)
 from bearing_sim_ros.nodes.graph import publishers_on
 from bearing_sim_ros.nodes.runtime import exit_if_help, spin_nodes
 
@@ -79,6 +84,7 @@ class BearingSimNode(Node):
         self._lock = threading.Lock()
         self._pending: dict = {}
         self.add_on_set_parameters_callback(self._on_set_parameters)
+        accept_integers_for_doubles(self, SPECS)
 
         self.pub_accel = self.create_publisher(PointCloud2, ACCEL_TOPIC, STREAM_QOS)
         self.pub_speed = self.create_publisher(Float64, SPEED_TOPIC, STREAM_QOS)

@@ -153,3 +153,20 @@ def warn_files_without_entry(node: Node, files) -> list[str]:
                                       f'({node.get_name()}); entries: {entries}; use "/**:" or '
                                       f'"{node.get_name()}:"')
     return missed
+
+
+def accept_integers_for_doubles(node: Node, specs) -> None:
+    """Take a live integer for a floating-point parameter as that number, as at start-up.
+
+    ``ros2 param set /bearing_sim radial_load 800`` sends an INTEGER; rclpy would refuse it on
+    the declared DOUBLE type. A pre-set callback (it may rewrite the request before it is
+    validated) turns it into 800.0; the descriptor still says DOUBLE.
+    """
+    floats = {spec.name for spec in specs if spec.kind is float}
+
+    def convert(params: list[Parameter]) -> list[Parameter]:
+        return [Parameter(p.name, value=float(p.value))
+                if p.name in floats and p.type_ == Parameter.Type.INTEGER else p
+                for p in params]
+
+    node.add_pre_set_parameters_callback(convert)

@@ -36,7 +36,12 @@ from bearing_sim_ros.dsp import config as dsp_config
 from bearing_sim_ros.dsp.frequencies import MODE_LABELS, MODES
 from bearing_sim_ros.dsp.streaming import StreamingAnalyzer, WindowResult
 from bearing_sim_ros.model.params import ParameterError
-from bearing_sim_ros.nodes.descriptors import NodeParameterError, declare, warn_unknown_overrides
+from bearing_sim_ros.nodes.descriptors import (
+    NodeParameterError,
+    accept_integers_for_doubles,
+    declare,
+    warn_unknown_overrides,
+)
 from bearing_sim_ros.nodes.graph import publishers_on
 from bearing_sim_ros.nodes.runtime import exit_if_help, spin_nodes
 
@@ -64,6 +69,7 @@ class EnvelopeAnalyzer(Node):
         self._analyzer = StreamingAnalyzer(dsp_config.AnalyzerConfig.from_params(self._params))
         warn_unknown_overrides(self)
         self.add_on_set_parameters_callback(self._on_set_parameters)
+        accept_integers_for_doubles(self, dsp_config.SPECS.values())
 
         self._speed_rad_s: float | None = None
         self._speed_time = 0.0
