@@ -4,7 +4,7 @@
 
     bearing-sim run [--config FILE] [--set key=value ...] [--duration S] [--record BAG]
 
-    bearing-sim simulate --config FILE [--set ...] --duration S --out BAG
+    bearing-sim simulate [--config FILE] [--set ...] --duration S --out BAG
     bearing-sim import-cwru FILE.mat --out BAG [--channel DE|FE|BA] [--rpm R] [--bearing 6203]
     bearing-sim analyze BAG [--json] [--plot FILE.png]
     bearing-sim reproduce --out DIR [--quick]
@@ -447,9 +447,10 @@ def _positive(text: str) -> float:
     return value
 
 
-def _add_scenario_arguments(parser: argparse.ArgumentParser, config_required: bool) -> None:
+def _add_scenario_arguments(parser: argparse.ArgumentParser, config_required: bool,
+                            default: str = f'the packaged {DEMO_SCENARIO} scenario') -> None:
     """``--config`` and ``--set``, as read by :func:`scenario`."""
-    default = '' if config_required else f' (default: the packaged {DEMO_SCENARIO} scenario)'
+    default = '' if config_required else f' (default: {default})'
     parser.add_argument('--config', required=config_required,
                         help=f'ROS parameter file, a path or a name in the package config/'
                         f'{default}')
@@ -476,7 +477,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     sim = sub.add_parser('simulate', help='the model without DDS, as fast as it runs, into '
                          'a bag like a live recording', description=cmd_simulate.__doc__)
-    _add_scenario_arguments(sim, config_required=True)
+    _add_scenario_arguments(sim, config_required=False, default='the default SKF 6205, '
+                            'healthy (config/skf6205.yaml)')
     sim.add_argument('--duration', type=_positive, required=True, help='simulated seconds')
     sim.add_argument('--out', required=True, metavar='BAG', help='bag directory to create')
     sim.set_defaults(func=cmd_simulate)

@@ -61,11 +61,11 @@ SIM = ['simulate', '--config', 'demo_outer_race.yaml']
     ([*SIM, '--set', 'radial_load=1e308', '--duration', '1'],
      'radial_load: 1e+308 is out of range: float in [10, 4000] N'),
     (['analyze'], 'the following arguments are required: BAG (see bearing-sim analyze --help)'),
-    (['simulate', '--duration', '1'], 'required: --config'),
+    (['simulate', '--out', 'x'], 'required: --duration'),
     (['frobnicate'], "invalid choice: 'frobnicate'"),
 ])
 def test_bad_input_is_one_line_and_exit_2_before_any_work(args, fragment, tmp_path):
-    if args[0] in ('import-cwru', 'simulate'):
+    if args[0] in ('import-cwru', 'simulate') and '--out' not in args:
         args = [*args, '--out', str(tmp_path / 'bag')]
     out = bearing_sim(*args, cwd=tmp_path)
     _one_line_refusal(out, fragment)
@@ -136,3 +136,13 @@ def test_a_signal_closes_the_simulate_bag_cleanly(tmp_path, sig):
 ])
 def test_ros_name_rules(name, what, ok):
     assert (name_problem(name, what) is None) == ok
+
+
+def test_simulate_without_config_is_the_default_healthy_bearing(tmp_path):
+    from bearing_sim_ros.bag import runinfo
+    from bearing_sim_ros.bag.reader import BagReader
+
+    out = bearing_sim('simulate', '--duration', '1', '--out', str(tmp_path / 'bag'))
+    assert out.returncode == 0, out.stderr
+    params = runinfo.decoded(BagReader(tmp_path / 'bag').metadata_record(runinfo.PARAMETERS))
+    assert params['defect.location'] == 'none' and params['radial_load'] == 450.0
