@@ -84,7 +84,7 @@ def simulate_bag(values: Mapping[str, Any], duration: float, out: str,
         raise OfflineError(f'--duration {duration:g}: the bag would take up to {need / 1e9:.3g} '
                            f'GB and {parent} has {free / 1e9:.3g} GB free')
     batches = max(1, math.ceil(duration * sim.sample_rate / batch_size))
-    encoder = CdrEncoder(params['frame_id'])
+    encoder = CdrEncoder(params['frame_id'], hardware_id=params['hardware_id'] or '/')
     topics = {rel: '/' + rel for rel in TOPIC_TYPES}
     offered = [QosProfile(history=1, depth=STREAM_QOS_DEPTH, reliability=1, durability=2)]
     wall0 = time.perf_counter()

@@ -104,7 +104,7 @@ def truth_name(node_name: str) -> str:
 class CdrEncoder:
     """Serialise :class:`SimBatch` streams to CDR bytes as DDS delivers them (rosbags)."""
 
-    def __init__(self, frame_id: str, node_name: str = 'bearing_sim'):
+    def __init__(self, frame_id: str, node_name: str = 'bearing_sim', hardware_id: str = '/'):
         from rosbags.typesys import Stores, get_typestore
 
         from .layout import field_specs
@@ -113,6 +113,7 @@ class CdrEncoder:
         self._t = t
         self.frame_id = frame_id
         self.node_name = node_name
+        self.hardware_id = hardware_id
         self._fields = [t['sensor_msgs/msg/PointField'](name=f.name, offset=f.offset,
                                                           datatype=f.datatype, count=f.count)
                         for f in field_specs(ACCEL_FIELDS)]
@@ -139,7 +140,7 @@ class CdrEncoder:
         kv = t['diagnostic_msgs/msg/KeyValue']
         truth = t['diagnostic_msgs/msg/DiagnosticStatus'](
             level=0, name=truth_name(self.node_name), message=batch.truth_message,
-            hardware_id=self.frame_id,
+            hardware_id=self.hardware_id,
             values=[kv(key=k, value=v) for k, v in batch.truth_values.items()])
         return {ACCEL_TOPIC: self._cdr(cloud, TOPIC_TYPES[ACCEL_TOPIC]),
                 SPEED_TOPIC: self._cdr(f64(data=batch.shaft_speed), TOPIC_TYPES[SPEED_TOPIC]),

@@ -78,6 +78,7 @@ class BearingSimNode(Node):
         warn_unknown_overrides(self)
         self.batch_size = values['batch_size']
         self.frame_id = values['frame_id']
+        self.hardware_id = values['hardware_id'] or self.get_namespace()
         self.time_scale = values['time_scale']
         self._fields = [PointField(name=f.name, offset=f.offset, datatype=f.datatype,
                                    count=f.count) for f in field_specs(ACCEL_FIELDS)]
@@ -222,7 +223,7 @@ class BearingSimNode(Node):
         self.pub_slip.publish(Float64(data=batch.cage_slip))
         self.pub_truth.publish(DiagnosticStatus(
             level=DiagnosticStatus.OK, name=truth_name(self.get_name()),
-            message=batch.truth_message, hardware_id=self.frame_id,
+            message=batch.truth_message, hardware_id=self.hardware_id,
             values=[KeyValue(key=k, value=v) for k, v in batch.truth_values.items()]))
         self.batches += 1
 
@@ -237,14 +238,14 @@ class BearingSimNode(Node):
         publishers, shared = publishers_on(self, ACCEL_TOPIC)
         if shared:
             message = f'{message}; {shared}'
-            self.get_logger().warn(shared, throttle_duration_sec=10.0)
+            self.get_logger().warning(shared, throttle_duration_sec=10.0)
         status = DiagnosticStatus(
             level=DiagnosticStatus.ERROR if self.diverged
             else DiagnosticStatus.OK if self.overruns == 0 and not shared
             else DiagnosticStatus.WARN,
             name=f'{self.get_fully_qualified_name()}: stream',
             message=message,
-            hardware_id=self.frame_id,
+            hardware_id=self.hardware_id,
             values=[KeyValue(key='samples_published', value=str(self.sim.samples_produced)),
                     KeyValue(key='batches', value=str(self.batches)),
                     KeyValue(key='overruns', value=str(self.overruns)),

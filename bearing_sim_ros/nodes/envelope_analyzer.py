@@ -111,13 +111,17 @@ class EnvelopeAnalyzer(Node):
             self._report_reset('config', 'window layout changed by a parameter update')
         return SetParametersResult(successful=True)
 
+    def _hardware_id(self) -> str:
+        """Return the device every status is about: the parameter, else the namespace."""
+        return self._params['hardware_id'] or self.get_namespace()
+
     # Inputs -----------------------------------------------------------------------------------
 
     def _on_speed(self, msg: Float64) -> None:
         w = float(msg.data)
         if not (math.isfinite(w) and w > 0.0):
-            self.get_logger().warn(f'vibration/shaft_speed: ignoring {w!r} rad/s (need a finite '
-                                   'value > 0)', throttle_duration_sec=5.0)
+            self.get_logger().warning(f'vibration/shaft_speed: ignoring {w!r} rad/s (need a '
+                                      'finite value > 0)', throttle_duration_sec=5.0)
             return
         self._speed_rad_s, self._speed_time = w, time.monotonic()
 
@@ -160,8 +164,8 @@ class EnvelopeAnalyzer(Node):
         self._counts['rejected'] += 1
         self._input_level = DiagnosticStatus.WARN
         self._input_message = f'rejected batch: {reason}'
-        self.get_logger().warn(f'vibration/accel: rejected batch: {reason}',
-                               throttle_duration_sec=1.0)
+        self.get_logger().warning(f'vibration/accel: rejected batch: {reason}',
+                                  throttle_duration_sec=1.0)
         self._publish_diagnostics(self.get_clock().now().to_msg())
 
     def _report_reset(self, kind: str, message: str) -> None:
@@ -172,14 +176,14 @@ class EnvelopeAnalyzer(Node):
         self._input_message = f'window reset ({kind}): {message}'
         # Every reset is counted and on /diagnostics; the log gets at most one a second (two
         # interleaved streams reset on every batch).
-        self.get_logger().warn(f'vibration/accel: window reset ({kind}): {message}',
-                               throttle_duration_sec=1.0)
+        self.get_logger().warning(f'vibration/accel: window reset ({kind}): {message}',
+                                  throttle_duration_sec=1.0)
         self._publish_diagnostics(self.get_clock().now().to_msg())
 
     def _mode_status(self, mode: str, level: bytes, message: str, values=()) -> DiagnosticStatus:
         return DiagnosticStatus(level=level, name=f'{self.get_fully_qualified_name()}: '
                                 f'{MODE_LABELS[mode]}', message=message,
-                                hardware_id=self.get_fully_qualified_name(), values=list(values))
+                                hardware_id=self._hardware_id(), values=list(values))
 
     def _publish_window(self, w: WindowResult, frame_id: str, source: str) -> None:
         self._counts['windows'] += 1
@@ -244,7 +248,7 @@ class EnvelopeAnalyzer(Node):
         return DiagnosticStatus(level=self._input_level,
                                 name=f'{self.get_fully_qualified_name()}: input',
                                 message=self._input_message,
-                                hardware_id=self.get_fully_qualified_name(), values=values)
+                                hardware_id=self._hardware_id(), values=values)
 
     def _publish_diagnostics(self, stamp) -> None:
         arr = DiagnosticArray()
