@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from .bag import runinfo
+from .bag.meta import ros_distro
 from .bag.simstream import TOPIC_TYPES, CdrEncoder, next_batch
 
 SIM_NODE = '/bearing_sim'
@@ -93,7 +94,7 @@ def simulate_bag(values: Mapping[str, Any], duration: float, out: str,
             bag.add_topic(topics[rel], type_name, offered)
         bag.add_metadata(runinfo.RUN, runinfo.run_record(
             'simulate', recorder='bearing-sim simulate', namespace='/',
-            topics=sorted(topics.values()), ros_distro=os.environ.get('ROS_DISTRO', 'jazzy'),
+            topics=sorted(topics.values()), ros_distro=ros_distro(),
             rmw_implementation='none (written in-process, no DDS)',
             ros_domain_id=os.environ.get('ROS_DOMAIN_ID', '0')))
         bag.add_metadata(runinfo.PARAMETERS, runinfo.parameters_record(params))

@@ -93,11 +93,12 @@ def test_mcap_reader_decodes_every_schema(tmp_path):
     assert channel.metadata['topic_type_hash'] == type_hash('sensor_msgs/msg/PointCloud2')
 
 
-def test_metadata_yaml_is_rosbag2_version_9(tmp_path):
+def test_metadata_yaml_is_rosbag2_version_9(tmp_path, monkeypatch):
+    monkeypatch.delenv('ROS_DISTRO', raising=False)
     bag = write_bag(tmp_path / 'run', custom_data={'k': 'v'})
     info = load_metadata_yaml(bag)
     assert info['version'] == 9 and info['storage_identifier'] == 'mcap'
-    assert info['ros_distro'] == 'jazzy'
+    assert info['ros_distro'] == 'jazzy'     # the stated fallback without $ROS_DISTRO
     assert info['message_count'] == 60
     assert info['relative_file_paths'] == ['run_0.mcap']
     assert info['files'][0]['message_count'] == 60
@@ -268,3 +269,8 @@ def test_disk_full_during_recording_keeps_what_was_written(tmp_path, monkeypatch
     assert not (tmp_path / 'run' / 'metadata.yaml').exists()  # left to recover(), see below
     report = scan(tmp_path / 'run' / 'run_0.mcap')
     assert report.messages == 10 and not report.complete
+
+
+def test_ros_distro_is_the_running_one(tmp_path, monkeypatch):
+    monkeypatch.setenv('ROS_DISTRO', 'kilted')
+    assert load_metadata_yaml(write_bag(tmp_path / 'run'))['ros_distro'] == 'kilted'

@@ -24,7 +24,16 @@ from .qos import QosProfile, profiles_to_yaml
 
 VERSION = 9
 """rosbag2 bag format version written by Jazzy."""
-ROS_DISTRO = 'jazzy'
+DEFAULT_ROS_DISTRO = 'jazzy'
+"""What ``ros_distro`` says when ``$ROS_DISTRO`` is not set (ROS 2 from PyPI wheels sets no
+environment): the distribution the wheels and this package are built for."""
+
+
+def ros_distro() -> str:
+    """Return the running ROS distribution, as rosbag2 writes it: ``$ROS_DISTRO``, else jazzy."""
+    import os
+    return os.environ.get('ROS_DISTRO') or DEFAULT_ROS_DISTRO
+
 TOP_KEY = 'rosbag2_bagfile_information'
 RECORD_NAME = 'rosbag2'
 
@@ -83,7 +92,7 @@ def bag_info(files: Sequence[FileEntry], topics: Sequence[TopicEntry],
              'message_count': f.message_count}
             for f in files],
         'custom_data': dict(custom_data) if custom_data else None,
-        'ros_distro': ROS_DISTRO,
+        'ros_distro': ros_distro(),
     }
 
 
