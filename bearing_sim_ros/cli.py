@@ -191,7 +191,8 @@ def _demo_plot(path: str, sim_node, monitor) -> str:
              f'{p["radial_load"]:g} N')
     samples = monitor.latest_samples[-3000:, 1]
     return demo_figure(path, samples, sim_node.sample_rate, freqs, amp, shaft_hz,
-                       sim_node.sim.geometry, timeline, title, end_s=monitor.elapsed())
+                       sim_node.sim.geometry, timeline, title, end_s=monitor.elapsed(),
+                       levels=monitor.levels)
 
 
 class Progress:

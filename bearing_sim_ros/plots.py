@@ -73,6 +73,19 @@ def alarm_panel(ax, timeline: Sequence[tuple[float, str, str]], end_s: float | N
     ax.legend(loc='upper left', fontsize=8)
 
 
+def level_panel(ax, levels: Sequence[tuple[float, float, float]], end_s: float | None) -> None:
+    """Draw the overall level per batch (``vibration/rms``, ``vibration/peak``) over time."""
+    if levels:
+        t, rms, peak = (np.asarray(c, dtype=float) for c in zip(*levels, strict=True))
+        ax.plot(t, peak, lw=0.8, color='0.6', label='peak (vibration/peak)')
+        ax.plot(t, rms, lw=1.2, color='k', label='RMS (vibration/rms)')
+        ax.legend(loc='upper left', fontsize=8)
+    if end_s is not None:
+        ax.set_xlim(0.0, end_s)
+    ax.set(xlabel='time since start [s]', ylabel='accel_y [m/s²]',
+           title='overall level per batch')
+
+
 def amplitude_spectrum(x: np.ndarray, sample_rate: float, pad_to: int | None = None
                        ) -> tuple[np.ndarray, np.ndarray]:
     """Single-sided amplitude spectrum (Hann window, amplitude-corrected), optional zero pad."""
@@ -86,8 +99,9 @@ def amplitude_spectrum(x: np.ndarray, sample_rate: float, pad_to: int | None = N
 def demo_figure(path: str, waveform: np.ndarray, sample_rate: float, spectrum_hz: np.ndarray,
                 spectrum_amp: np.ndarray, shaft_hz: float | None, geometry: BearingGeometry,
                 timeline: Sequence[tuple[float, str, str]], title: str,
-                end_s: float | None = None, harmonics: int = 3, max_hz: float = 600.0) -> str:
-    """Write the three-panel figure to ``path`` (PNG) and return the path.
+                end_s: float | None = None, harmonics: int = 3, max_hz: float = 600.0,
+                levels: Sequence[tuple[float, float, float]] = ()) -> str:
+    """Write the four-panel figure to ``path`` (PNG) and return the path.
 
     Parameters
     ----------
@@ -101,14 +115,17 @@ def demo_figure(path: str, waveform: np.ndarray, sample_rate: float, spectrum_hz
         Alarm transitions.
     end_s : float, optional
         End of the timeline (default: 1 s after the last transition).
+    levels : sequence of (t_seconds, rms, peak)
+        The overall level per batch, m/s^2 (``vibration/rms``, ``vibration/peak``).
     """
     plt = _pyplot()
-    fig, axes = plt.subplots(3, 1, figsize=(10, 9), constrained_layout=True)
+    fig, axes = plt.subplots(4, 1, figsize=(10, 11.5), constrained_layout=True)
     waveform_panel(axes[0], waveform, sample_rate, f'{title}: time waveform')
     spectrum_panel(axes[1], spectrum_hz, spectrum_amp, shaft_hz, geometry,
                    'envelope spectrum (latest window) with fault-frequency harmonics',
                    'squared envelope', harmonics, max_hz)
-    alarm_panel(axes[2], timeline, end_s)
+    level_panel(axes[2], levels, end_s)
+    alarm_panel(axes[3], timeline, end_s)
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path

@@ -5,6 +5,7 @@
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from bearing_sim_ros.cli import CliError, parse_set
@@ -74,7 +75,9 @@ LIVE_RECORDS = {'bearing_sim_ros.run', 'bearing_sim.parameters', 'bearing_sim.ge
 SIM_TOPICS = {'/vibration/accel': 'sensor_msgs/msg/PointCloud2',
               '/vibration/shaft_speed': 'std_msgs/msg/Float64',
               '/vibration/cage_slip': 'std_msgs/msg/Float64',
-              '/vibration/ground_truth': 'diagnostic_msgs/msg/DiagnosticStatus'}
+              '/vibration/ground_truth': 'diagnostic_msgs/msg/DiagnosticStatus',
+              '/vibration/rms': 'std_msgs/msg/Float64',
+              '/vibration/peak': 'std_msgs/msg/Float64'}
 TRUTH_KEYS = ['defect.location', 'defect.width', 'defect.depth', 'defect.angle_deg', 'shaft_hz',
               'cage_hz', 'cage_slip', 'bpfo_hz', 'bpfi_hz', 'bsf_hz', 'ball_defect_hz', 'ftf_hz',
               'radial_load', 'batch_stamp_ns', 'impact_count', 'impact_stamps_ns']
@@ -121,12 +124,20 @@ def test_simulate_writes_a_bag_like_a_live_recording(outer_bag):
     assert geometry['sample_rate'] == 12000 and 'ratio.bpfo' in geometry
     assert meta[runinfo.SOURCE]['available'] == 'true'
     store = get_typestore(Stores.ROS2_JAZZY)
-    stamps, count = [], 0
+    stamps, count, levels = [], 0, []
     for msg in reader.messages(['/vibration/accel']):
         cloud = store.deserialize_cdr(msg.data, msg.type)
-        count += decode_points(cloud).shape[0]
+        y = decode_points(cloud)[:, 1].astype(float)
+        count += y.size
+        levels.append((float(np.sqrt(np.mean(y * y))), float(np.max(np.abs(y)))))
         stamps.append(stamp_ns(cloud.header.stamp))
     assert count == 36000
+    # The plottable overall level is the batch's own: RMS and peak of accel_y.
+    rms = [store.deserialize_cdr(m.data, m.type).data for m in reader.messages(['/vibration/rms'])]
+    peak = [store.deserialize_cdr(m.data, m.type).data
+            for m in reader.messages(['/vibration/peak'])]
+    assert np.allclose(rms, [r for r, _ in levels], rtol=1e-9)
+    assert np.allclose(peak, [p for _, p in levels], rtol=1e-9)
     assert set(int(d) for d in __import__('numpy').diff(stamps)) == {100_000_000}
     truth = [store.deserialize_cdr(m.data, m.type)
              for m in reader.messages(['/vibration/ground_truth'])]

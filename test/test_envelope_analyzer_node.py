@@ -63,6 +63,10 @@ class Rig:
                                  self.spectra.append, 100)
         peer.create_subscription(DiagnosticStatus, 'vibration/alarms', self.alarms.append,
                                  self.latched())
+        self.snr = {m: [] for m in ('outer', 'inner', 'ball', 'cage')}
+        for m, got in self.snr.items():
+            peer.create_subscription(Float64, f'vibration/snr_db/{m}',
+                                     lambda msg, got=got: got.append(msg.data), 100)
         self.Float64 = Float64
         assert ros.spin_until(lambda: self.accel.get_subscription_count() > 0
                               and len(self.alarms) >= 4, 10.0)
@@ -121,6 +125,10 @@ def test_outer_fault_raises_the_outer_alarm_only(ros):
     assert float(kv['peak_hz']) == pytest.approx(float(kv['expected_hz']), rel=0.02)
     assert float(kv['snr_db']) > 12.0 and int(kv['harmonics']) >= 2
     assert kv['speed_source'] == 'vibration/shaft_speed'
+    # Plottable per-mode SNR, one number per window, the same as on /diagnostics.
+    assert all(len(got) == 11 for got in rig.snr.values()), rig.snr
+    assert rig.snr['outer'][-1] == pytest.approx(float(kv['snr_db']), abs=1e-3)
+    assert {s.hardware_id for s in last.status} == {'/rig'}     # the namespace: the device
     # vibration/alarms: a change snapshot where the outer race was raised, nothing else.
     raised = [a for a in rig.alarms if values(a)['changed'] == 'true'
               and a.level in (DiagnosticStatus.WARN, DiagnosticStatus.ERROR)]

@@ -19,10 +19,14 @@ ACCEL_TOPIC = 'vibration/accel'
 SPEED_TOPIC = 'vibration/shaft_speed'
 SLIP_TOPIC = 'vibration/cage_slip'
 TRUTH_TOPIC = 'vibration/ground_truth'
+RMS_TOPIC = 'vibration/rms'
+PEAK_TOPIC = 'vibration/peak'
 TOPIC_TYPES = {ACCEL_TOPIC: 'sensor_msgs/msg/PointCloud2',
                SPEED_TOPIC: 'std_msgs/msg/Float64',
                SLIP_TOPIC: 'std_msgs/msg/Float64',
-               TRUTH_TOPIC: 'diagnostic_msgs/msg/DiagnosticStatus'}
+               TRUTH_TOPIC: 'diagnostic_msgs/msg/DiagnosticStatus',
+               RMS_TOPIC: 'std_msgs/msg/Float64',
+               PEAK_TOPIC: 'std_msgs/msg/Float64'}
 """Relative topic names and types of the simulator's data streams."""
 
 POINT_STEP = 4 * len(ACCEL_FIELDS)
@@ -48,6 +52,10 @@ class SimBatch:
         ``DiagnosticStatus.message`` of the ground truth.
     truth_values : dict
         Ground-truth key -> value text, in publication order.
+    rms, peak : float
+        RMS and largest magnitude of the batch's accel_y (the radial-load direction, the axis
+        the analyzer reads by default), m/s^2, as published (float32): the overall level a
+        plotting tool can draw straight from ``vibration/rms`` and ``vibration/peak``.
     """
 
     stamp_ns: int
@@ -57,6 +65,8 @@ class SimBatch:
     cage_slip: float
     truth_message: str
     truth_values: dict
+    rms: float = 0.0
+    peak: float = 0.0
 
 
 def next_batch(sim, batch_size: int, start_stamp_ns: int) -> SimBatch:
@@ -91,9 +101,12 @@ def next_batch(sim, batch_size: int, start_stamp_ns: int) -> SimBatch:
     }
     text = 'healthy' if location == 'none' else (
         f'{location} defect {p["defect.width"] * 1e3:.4g} mm wide')
+    y = result.accel[:, 1].astype('float32').astype(float)     # what the topic carries
+    rms = float(math.sqrt(float((y * y).mean()))) if y.size else 0.0
+    peak = float(abs(y).max()) if y.size else 0.0
     return SimBatch(stamp_ns=stamp_ns, width=batch_size, data=encode_points(result.accel),
                     shaft_speed=p['shaft_speed_rpm'] * 2.0 * math.pi / 60.0, cage_slip=slip,
-                    truth_message=text, truth_values=values)
+                    truth_message=text, truth_values=values, rms=rms, peak=peak)
 
 
 def truth_name(node_name: str) -> str:
@@ -145,4 +158,6 @@ class CdrEncoder:
         return {ACCEL_TOPIC: self._cdr(cloud, TOPIC_TYPES[ACCEL_TOPIC]),
                 SPEED_TOPIC: self._cdr(f64(data=batch.shaft_speed), TOPIC_TYPES[SPEED_TOPIC]),
                 SLIP_TOPIC: self._cdr(f64(data=batch.cage_slip), TOPIC_TYPES[SLIP_TOPIC]),
-                TRUTH_TOPIC: self._cdr(truth, TOPIC_TYPES[TRUTH_TOPIC])}
+                TRUTH_TOPIC: self._cdr(truth, TOPIC_TYPES[TRUTH_TOPIC]),
+                RMS_TOPIC: self._cdr(f64(data=batch.rms), TOPIC_TYPES[RMS_TOPIC]),
+                PEAK_TOPIC: self._cdr(f64(data=batch.peak), TOPIC_TYPES[PEAK_TOPIC])}

@@ -44,7 +44,12 @@ class AlarmMonitor(Node):
         self.latest_samples = np.zeros((0, 2), np.float32)
         self.latest_spectrum: np.ndarray | None = None
         self.shaft_rad_s: float | None = None
+        self.levels: list[tuple[float, float, float]] = []    # (t s, rms, peak) per batch
+        self._peak: float | None = None
         if keep_signal:
+            self.create_subscription(Float64, 'vibration/peak',
+                                     lambda m: setattr(self, '_peak', float(m.data)), 50)
+            self.create_subscription(Float64, 'vibration/rms', self._on_rms, 50)
             self.create_subscription(PointCloud2, 'vibration/accel', self._on_accel, 50)
             self.create_subscription(PointCloud2, 'vibration/envelope_spectrum',
                                      self._on_spectrum, 10)
@@ -62,6 +67,10 @@ class AlarmMonitor(Node):
             self.latest_spectrum = decode_points(msg, SPECTRUM_FIELDS)
         except LayoutError:
             pass
+
+    def _on_rms(self, msg: Float64) -> None:
+        peak = self._peak if self._peak is not None else float('nan')
+        self.levels.append((self.elapsed(), float(msg.data), peak))
 
     def _on_speed(self, msg: Float64) -> None:
         self.shaft_rad_s = float(msg.data)

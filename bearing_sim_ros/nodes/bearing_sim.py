@@ -31,7 +31,9 @@ from std_msgs.msg import Float64
 from bearing_sim_ros.bag.layout import ACCEL_FIELDS, field_specs, split_ns
 from bearing_sim_ros.bag.simstream import (
     ACCEL_TOPIC,
+    PEAK_TOPIC,
     POINT_STEP,
+    RMS_TOPIC,
     SLIP_TOPIC,
     SPEED_TOPIC,
     TRUTH_TOPIC,
@@ -91,6 +93,8 @@ class BearingSimNode(Node):
         self.pub_speed = self.create_publisher(Float64, SPEED_TOPIC, STREAM_QOS)
         self.pub_slip = self.create_publisher(Float64, SLIP_TOPIC, STREAM_QOS)
         self.pub_truth = self.create_publisher(DiagnosticStatus, TRUTH_TOPIC, STREAM_QOS)
+        self.pub_rms = self.create_publisher(Float64, RMS_TOPIC, STREAM_QOS)
+        self.pub_peak = self.create_publisher(Float64, PEAK_TOPIC, STREAM_QOS)
         self.pub_diag = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
 
         self.batches = 0
@@ -221,6 +225,8 @@ class BearingSimNode(Node):
         self.pub_accel.publish(msg)
         self.pub_speed.publish(Float64(data=batch.shaft_speed))
         self.pub_slip.publish(Float64(data=batch.cage_slip))
+        self.pub_rms.publish(Float64(data=batch.rms))
+        self.pub_peak.publish(Float64(data=batch.peak))
         self.pub_truth.publish(DiagnosticStatus(
             level=DiagnosticStatus.OK, name=truth_name(self.get_name()),
             message=batch.truth_message, hardware_id=self.hardware_id,

@@ -87,6 +87,9 @@ class EnvelopeAnalyzer(Node):
         self._spectrum_pub = self.create_publisher(PointCloud2, 'vibration/envelope_spectrum', 10)
         self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self._alarm_pub = self.create_publisher(DiagnosticStatus, 'vibration/alarms', latched)
+        # One number per mode and window for plotting tools (Foxglove, PlotJuggler).
+        self._snr_pubs = {m: self.create_publisher(Float64, f'vibration/snr_db/{m}', 10)
+                          for m in MODES}
         # Depth 100 = the sim's 10 s of history: a 10 s outage is repaired, not a gap.
         self.create_subscription(PointCloud2, 'vibration/accel', self._on_accel, 100)
         self.create_subscription(Float64, 'vibration/shaft_speed', self._on_speed, 10)
@@ -223,6 +226,8 @@ class EnvelopeAnalyzer(Node):
                      _kv('harmonics', '0'), *common, _kv('trusted', 'false')])
                 continue
             d = w.detections[m]
+            if math.isfinite(d.snr_db):
+                self._snr_pubs[m].publish(Float64(data=float(d.snr_db)))
             level = LEVELS[w.levels[m]]
             harm = ', '.join(f'{p.order}x {p.peak_hz:.1f} Hz {p.snr_db:.1f} dB'
                              + (f' (explained by {p.explained_by})' if p.explained_by else '')
