@@ -357,3 +357,36 @@ def test_a_live_integer_for_a_float_parameter_is_taken_as_that_number(ros):
     assert node.get_parameter('window_s').type_ == Parameter.Type.DOUBLE
     (result,) = node.set_parameters([Parameter('detect.min_harmonics', value=2.0)])
     assert not result.successful            # a double for an integer is still refused
+
+
+def test_with_use_sim_time_staleness_is_judged_on_the_clock_topic(ros):
+    """A replay at 4x with /clock goes stale after 2 s of bag time; a paused one does not."""
+    from rosgraph_msgs.msg import Clock
+
+    from bearing_sim_ros.nodes.envelope_analyzer import EnvelopeAnalyzer
+
+    rig = Rig(ros, overrides={'use_sim_time': True})
+    clock = rig.peer.create_publisher(Clock, '/clock', 10)
+    t = [1_700_000_000.0]
+
+    def tick(seconds, wall):
+        steps = max(1, int(wall / 0.05))
+        for _ in range(steps):
+            t[0] += seconds / steps
+            msg = Clock()
+            msg.clock.sec, msg.clock.nanosec = int(t[0]), int((t[0] % 1) * 1e9)
+            clock.publish(msg)
+            ros.spin_for(wall / steps)
+
+    tick(0.5, 0.5)
+    rig.stream(signal_2ch('outer', 0.5))          # data arrives: input receiving
+    stale = [s for s in rig.statuses(': input') if s.message.startswith('no vibration/accel')]
+    assert not stale
+    tick(0.0, 2.6)                                # 2.6 s of wall time, the clock paused,
+    tick(0.6, 0.3)                                # then 0.6 s of bag time: 1.1 s idle
+    assert not [s for s in rig.statuses(': input')
+                if s.message.startswith('no vibration/accel')]
+    tick(3.0, 0.75)                               # 3 s of bag time in 0.75 s of wall time
+    assert ros.spin_until(lambda: any(s.message.startswith('no vibration/accel')
+                                      for s in rig.statuses(': input')), 2.0)
+    assert isinstance(rig.node, EnvelopeAnalyzer)

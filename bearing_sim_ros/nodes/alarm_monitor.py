@@ -38,7 +38,7 @@ class AlarmMonitor(Node):
         self._print = print_fn or (lambda line: print(line, flush=True))
         self._levels: dict[str, bytes] = {}
         self.transitions: list[tuple[float, str, str, str]] = []
-        self._t0 = time.monotonic()
+        self._t0 = self._now()
         self.create_subscription(DiagnosticStatus, 'vibration/alarms', self._on_alarm, ALARM_QOS)
         # For a figure at the end: the latest samples, spectrum and shaft speed.
         self.latest_samples = np.zeros((0, 2), np.float32)
@@ -97,9 +97,19 @@ class AlarmMonitor(Node):
         self._print(f'[{elapsed:7.1f} s] {msg.name}: {old} -> {new}  {msg.message}'
                     + (f' ({detail})' if detail else ''))
 
+    def _now(self) -> float:
+        """Return seconds on the node's clock: /clock with use_sim_time, else monotonic."""
+        clock = self.get_clock()
+        if clock.ros_time_is_active:
+            return clock.now().nanoseconds / 1e9
+        return time.monotonic()
+
     def elapsed(self) -> float:
-        """Seconds since the monitor started."""
-        return time.monotonic() - self._t0
+        """Seconds since the monitor started (on /clock: since the first /clock time)."""
+        now = self._now()
+        if self._t0 == 0.0 and now > 0.0:      # started before the first /clock message
+            self._t0 = now
+        return now - self._t0
 
     def summary(self) -> str:
         """One line with the final level of every mode seen."""
