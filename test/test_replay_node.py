@@ -4,10 +4,18 @@
 
 from __future__ import annotations
 
+import os
 import signal
 
 import pytest
-from ros_bag_helpers import NAMESPACE, Source, accel_msg, diagnostics_msg, wait_for_exit
+from ros_bag_helpers import (
+    NAMESPACE,
+    Source,
+    accel_msg,
+    diagnostics_msg,
+    wait_for_exit,
+    wait_for_log,
+)
 
 from bearing_sim_ros.bag.qos import QosProfile
 from bearing_sim_ros.bag.reader import BagReader
@@ -298,3 +306,149 @@ def test_replay_into_the_analyzer_gives_the_same_analysis_as_live(ros, processes
 
 def stamp_of(msg) -> int:
     return msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+
+
+FLOW = '/flow/vibration/accel'
+FLOW_BATCHES = 1000
+
+
+@pytest.fixture(scope='module')
+def long_bag(tmp_path_factory):
+    """1000 accel batches (9.6 kB each) at 10 Hz: 100 s of recorded stream."""
+    from rclpy.serialization import serialize_message
+    path = tmp_path_factory.mktemp('flow') / 'bag'
+    offered = [QosProfile(history=3, depth=0, reliability=1, durability=2)]
+    with BagWriter(path) as writer:
+        writer.add_topic(FLOW, 'sensor_msgs/msg/PointCloud2', offered)
+        for k in range(FLOW_BATCHES):
+            writer.write(FLOW, dds(serialize_message(accel_msg(k))), log_time=T0 + k * 100_000_000)
+    return path
+
+
+class SlowSubscriber:
+    """A reliable raw subscription whose callback sleeps: a consumer slower than DDS."""
+
+    def __init__(self, ros, history: str, depth: int, seconds: float):
+        import time
+
+        from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+        from sensor_msgs.msg import PointCloud2
+        self.node = ros.node('slow_subscriber')
+        self.got: list[bytes] = []
+
+        def callback(data):
+            self.got.append(data)
+            time.sleep(seconds)
+
+        kind = HistoryPolicy.KEEP_ALL if history == 'keep_all' else HistoryPolicy.KEEP_LAST
+        self.node.create_subscription(
+            PointCloud2, FLOW, callback,
+            QoSProfile(history=kind, depth=depth, reliability=ReliabilityPolicy.RELIABLE),
+            raw=True)
+
+
+@pytest.mark.parametrize('history, depth, seconds, params', [
+    # keep-all: the subscriber's DDS reader queues; acknowledgements pace the replay, whose
+    # publisher keeps only 10 (unpaced, a quarter were replaced before DDS had delivered them)
+    ('keep_all', 10, 0.002, ['qos_depth:=10']),
+    # keep-last 5: acknowledged means queued, not processed: max_rate keeps the replay below
+    # the subscriber's 500 per second
+    ('keep_last', 5, 0.002, ['max_rate:=100.0']),
+])
+def test_as_fast_as_possible_into_a_slow_subscriber_loses_nothing(
+        ros, processes, long_bag, history, depth, seconds, params):
+    subscriber = SlowSubscriber(ros, history, depth, seconds)
+    replay = start_replay(processes, long_bag, 'as_fast_as_possible:=true', *params)
+    ros.spin_until(lambda: replay.poll() is not None
+                   and len(subscriber.got) >= FLOW_BATCHES, 120)
+    ros.spin_for(0.2)
+    log = processes.log_of(replay)
+    assert replay.returncode == 0, log
+    assert subscriber.got == recorded(long_bag, FLOW)   # every batch, in order
+    assert (f'replayed {FLOW_BATCHES} messages in 1 pass(es): {FLOW} {FLOW_BATCHES} '
+            '(to 1 subscriber)') in log
+    assert 'every reliable subscriber acknowledged every message' in log
+
+
+def test_a_subscriber_that_leaves_is_reported_with_exit_1(ros, processes, long_bag):
+    subscriber = SlowSubscriber(ros, 'keep_all', 10, 0.0)
+    replay = start_replay(processes, long_bag, 'rate:=20.0')     # 5 s
+    assert ros.spin_until(lambda: len(subscriber.got) >= 10, 60), processes.log_of(replay)
+    ros.executor.remove_node(subscriber.node)
+    ros.nodes.remove(subscriber.node)
+    subscriber.node.destroy_node()
+    assert wait_for_exit(replay, 60) == 1, processes.log_of(replay)
+    log = processes.log_of(replay)
+    assert f'{FLOW}: a subscriber left after ' in log and f'of {FLOW_BATCHES} messages' in log
+    assert 'Traceback' not in log
+
+
+SUBSCRIBER = f"""
+import rclpy
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import PointCloud2
+rclpy.init()
+node = rclpy.create_node('stalled_subscriber')
+got = []
+def callback(data):
+    got.append(data)
+    print('got', len(got), flush=True)
+node.create_subscription(PointCloud2, '{FLOW}', callback,
+                         QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE),
+                         raw=True)
+rclpy.spin(node)
+"""
+
+
+def test_a_stalled_subscriber_is_reported_with_exit_1(processes, long_bag):
+    """A subscriber that stops acknowledging (SIGSTOP) stops the replay: exit status 1."""
+    replay = start_replay(processes, long_bag, 'max_rate:=20.0', 'as_fast_as_possible:=true',
+                          'qos_depth:=10', 'ack_timeout:=5.0')
+    stalled = processes.start_python(['-c', SUBSCRIBER], name='stalled')
+    try:
+        assert wait_for_log(processes, stalled, 'got 3', 60), processes.log_of(replay)
+        os.killpg(stalled.pid, signal.SIGSTOP)
+        assert wait_for_exit(replay, 60) == 1, processes.log_of(replay)
+    finally:
+        os.killpg(stalled.pid, signal.SIGCONT)
+    log = processes.log_of(replay)
+    assert 'not acknowledged by every reliable subscriber within 5 s' in log, log
+    assert 'replay stopped after' in log and 'Traceback' not in log
+
+
+def start_plain_replay(processes, path, *params):
+    """Start a replay that waits for nobody (it refuses its parameters or plays to none)."""
+    args = ['-m', 'bearing_sim_ros.nodes.replay', '--ros-args', '-p', f'bag:={path}']
+    for p in params:
+        args += ['-p', p]
+    return processes.start_python(args, name='replay')
+
+
+@pytest.mark.parametrize('param, expected', [
+    ('rate:=1e-300', 'rate: 1e-300 is out of range: float in [0.001, 1000]'),
+    ('rate:=0.0', 'rate: 0.0 is out of range: float in [0.001, 1000]'),
+    ('start_offset:=100.0', 'start_offset: 100 s is past the last message; the bag holds '
+                            '1.900 s (start_offset in [0, 1.900] s)'),
+    ('start_offset:=-1.0', 'start_offset: -1.0 is out of range: float in [0, inf] s'),
+    ('max_rate:=-1.0', 'max_rate: -1.0 is out of range: float in [0, 1e+06] 1/s'),
+    ('qos_depth:=0', 'qos_depth: 0 is out of range: int in [1, 100000]'),
+    ('ack_timeout:=1.0', 'ack_timeout: 1.0 is out of range: float in [5, 3600] s'),
+    ('loop:=1', 'loop: expected a bool, got 1'),
+    ('topics:=[1, 2]', 'topics: [1, 2] is not a list of strings'),
+])
+def test_bad_parameters_are_one_line_and_exit_2(processes, bag, param, expected):
+    replay = start_plain_replay(processes, bag, param)
+    assert wait_for_exit(replay, 30) == 2
+    lines = processes.log_of(replay).strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f'replay: invalid parameter {expected}'), \
+        lines
+
+
+def test_an_integer_rate_is_that_rate_and_the_count_is_reported(processes, bag):
+    replay = start_plain_replay(processes, bag, 'rate:=10', f'topics:=[{ACCEL}]')
+    assert wait_for_exit(replay, 30) == 0, processes.log_of(replay)
+    log = processes.log_of(replay)
+    assert f'replayed {BATCHES} messages in 1 pass(es): {ACCEL} {BATCHES} (to 0 subscribers)' \
+        in log
+    assert f'{ACCEL}: no subscriber, its {BATCHES} messages reached nobody' in log
+    assert 'Traceback' not in log

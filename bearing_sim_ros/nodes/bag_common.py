@@ -1,14 +1,18 @@
 # Copyright 2026 The bearing_sim_ros Authors
 # SPDX-License-Identifier: Apache-2.0
-"""Glue shared by the recorder and replay nodes: QoS and message types between rclpy and bags."""
+"""Glue shared by the recorder and replay nodes: QoS, message types and parameters."""
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 import importlib
+from typing import Any
 
+from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.duration import Duration
-from rclpy.exceptions import ParameterUninitializedException
+from rclpy.exceptions import ParameterException, ParameterUninitializedException
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from rclpy.qos import (
     DurabilityPolicy,
     HistoryPolicy,
@@ -20,6 +24,16 @@ from rclpy.qos import (
 from ..bag import qos as bagqos
 from ..bag.msgdefs import split_type
 from ..bag.qos import INFINITE_NS
+from ..model.params import ParamSpec
+from .descriptors import NodeParameterError, declare, warn_unknown_overrides
+
+
+class ListSpec(ParamSpec):
+    """A string-array parameter (default a list of str) in a node's parameter schema."""
+
+    def range_text(self) -> str:
+        """Return the allowed values, as in every error message."""
+        return 'list of strings'
 
 
 def qos_from_rclpy(profile: QoSProfile) -> bagqos.QosProfile:
@@ -72,3 +86,47 @@ def string_array(node: Node, name: str) -> list[str]:
         return list(node.get_parameter(name).value or [])
     except ParameterUninitializedException:
         return []
+
+
+def declare_string_list(node: Node, spec: ListSpec) -> list[str]:
+    """Declare a read-only string-array parameter and return its value.
+
+    A single string (``-p topics:=/a``) is taken as a list of one.
+
+    Raises
+    ------
+    NodeParameterError
+        One line naming the parameter and what it takes (e.g. ``-p topics:=[1, 2]``).
+    """
+    overrides = node._parameter_overrides    # the -p values until the parameter is declared
+    given = overrides.get(spec.name)
+    if given is not None and given.type_ == Parameter.Type.STRING:
+        overrides[spec.name] = given = Parameter(spec.name, value=[given.value])
+    desc = ParameterDescriptor(description=f'{spec.description}; {spec.range_text()}',
+                               additional_constraints=spec.range_text(), read_only=True)
+    try:
+        if spec.default:
+            node.declare_parameter(spec.name, list(spec.default), desc)
+        else:
+            node.declare_parameter(spec.name, Parameter.Type.STRING_ARRAY, desc)
+    except (ParameterException, ValueError, TypeError):
+        raise NodeParameterError(
+            f'{node.get_name()}: invalid parameter {spec.name}: {given.value!r} is not a '
+            f'{spec.range_text()} (e.g. -p "{spec.name}:=[/a, /b]")') from None
+    return string_array(node, spec.name)
+
+
+def declare_specs(node: Node, specs: Iterable[ParamSpec]) -> dict[str, Any]:
+    """Declare every parameter of ``specs`` read-only; name -> value, checked.
+
+    Integers are taken for doubles (``-p rate:=10``); a value out of range, of another type or
+    not a list of strings raises :class:`~.descriptors.NodeParameterError`, one line naming the
+    parameter and its allowed range. Entries for parameters the node does not have are named
+    in one warning.
+    """
+    values = {}
+    for spec in specs:
+        values[spec.name] = (declare_string_list(node, spec) if isinstance(spec, ListSpec)
+                             else declare(node, spec, read_only=True))
+    warn_unknown_overrides(node)
+    return values

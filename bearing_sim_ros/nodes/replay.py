@@ -8,6 +8,17 @@ saying what is readable) and republishes its topics under their recorded names (
 ones), offering the QoS the recorded publishers offered. Messages are published as the stored
 serialized bytes, so header stamps are the recorded ones.
 
+Flow control: a topic never has more than ``qos_depth`` messages that a reliable subscriber
+has not acknowledged (the replay waits, up to ``ack_timeout`` s), so ``as_fast_as_possible``
+goes as fast as the subscribers' DDS readers take the messages and none is replaced in the
+publisher's history before it was delivered. A subscriber that does not acknowledge within
+``ack_timeout`` or leaves before the end is reported and the exit status is 1. An
+acknowledgement means "in the subscriber's queue", not "processed": for a keep-last
+subscriber slower than that, set ``max_rate`` (messages per second per topic) below its rate.
+
+Exit status: 0 every reliable subscriber acknowledged everything; 1 a subscriber is known to
+have missed messages; 2 a bad parameter or bag.
+
 Run::
 
     ros2 run bearing_sim_ros replay --ros-args -p bag:=run1 -p rate:=2.0 -p loop:=true
@@ -15,22 +26,99 @@ Run::
 
 from __future__ import annotations
 
+import atexit
+from functools import partial
+import os
 import sys
+import tempfile
 import time
 
-from rcl_interfaces.msg import ParameterDescriptor
 import rclpy
 from rclpy.duration import Duration
+from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 
 from ..bag.errors import BagError
-from ..bag.playback import PlaybackOptions, parse_remaps, schedule, select_topics
+from ..bag.playback import (
+    Delivery,
+    Pacer,
+    PlaybackOptions,
+    first_due,
+    parse_remaps,
+    schedule,
+    select_topics,
+)
 from ..bag.qos import replay_profile
 from ..bag.reader import BagReader
-from .bag_common import import_message, qos_to_rclpy, string_array
+from ..model.params import ParamSpec
+from .bag_common import ListSpec, declare_specs, import_message, qos_to_rclpy
+from .descriptors import NodeParameterError
 from .runtime import exit_if_help, init_rclpy, stop_on_signals
+
+SPECS: tuple[ParamSpec, ...] = (
+    ParamSpec('bag', '', 'Bag directory or .mcap file to replay'),
+    ParamSpec('rate', 1.0, 'Speed factor (2.0 = twice as fast as recorded)', low=1e-3,
+              high=1e3),
+    ParamSpec('as_fast_as_possible', False, 'Ignore the recorded timing: send as fast as the '
+              'reliable subscribers acknowledge (see max_rate)'),
+    ParamSpec('max_rate', 0.0, 'At most this many messages per second on each topic (0: no '
+              'limit); for keep-last subscribers slower than as_fast_as_possible', '1/s',
+              low=0.0, high=1e6),
+    ParamSpec('loop', False, 'Start again at the end, until stopped'),
+    ParamSpec('start_offset', 0.0, 'Seconds of the bag to skip (less than its length)', 's',
+              low=0.0),
+    ParamSpec('qos_depth', 100, 'History depth of the publishers: also the messages a topic '
+              'may have unacknowledged', low=1, high=100_000),
+    ParamSpec('wait_for_subscribers', 0, 'Before starting, wait until every publisher has '
+              'this many subscriptions', low=0, high=1000),
+    ParamSpec('ack_timeout', 10.0, 'Seconds a reliable subscriber may take to acknowledge '
+              'before it is reported as missing messages (exit status 1)', 's', low=5.0,
+              high=3600.0),
+    ListSpec('topics', [], 'Recorded topics to replay (empty: all)'),
+    ListSpec('remap', [], 'Remappings /recorded/topic:=/new/topic'),
+)
+"""The replay node's parameters (all read-only)."""
+
+
+HEARTBEAT_MS = 20
+"""Heartbeat period of the replay's Fast DDS writers (Fast DDS' default: 3 s)."""
+
+_FASTDDS_PROFILE = f"""<?xml version="1.0" encoding="UTF-8" ?>
+<profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <data_writer profile_name="bearing_sim_ros_replay" is_default_profile="true">
+    <times>
+      <heartbeatPeriod><sec>0</sec><nanosec>{HEARTBEAT_MS * 1_000_000}</nanosec></heartbeatPeriod>
+    </times>
+  </data_writer>
+</profiles>
+"""
+
+
+def prompt_acknowledgements() -> str | None:
+    """Let Fast DDS acknowledge within ~``HEARTBEAT_MS`` ms instead of its 3 s heartbeat.
+
+    A reliable reader acknowledges when the writer sends a heartbeat; Fast DDS 2.14 sends one
+    every 3 s (or when the history fills up), and ``wait_for_all_acked`` does not ask for one,
+    so flow control would pause the replay up to 3 s at a time (long enough for the analyzer
+    to call its input stale). This gives this process's writers a default profile with a short
+    heartbeat period, unless the user configures Fast DDS already (a profiles file in the
+    environment or ``DEFAULT_FASTRTPS_PROFILES.xml`` in the working directory) or uses
+    another RMW. Call before ``rclpy.init``; returns the profile file written, if any.
+    """
+    if os.environ.get('RMW_IMPLEMENTATION', 'rmw_fastrtps_cpp') not in (
+            'rmw_fastrtps_cpp', 'rmw_fastrtps_dynamic_cpp'):
+        return None
+    if (os.environ.get('FASTRTPS_DEFAULT_PROFILES_FILE')
+            or os.environ.get('FASTDDS_DEFAULT_PROFILES_FILE')
+            or os.path.exists('DEFAULT_FASTRTPS_PROFILES.xml')):
+        return None
+    fd, path = tempfile.mkstemp(prefix='bearing_sim_ros_replay_', suffix='.xml')
+    with os.fdopen(fd, 'w') as fh:
+        fh.write(_FASTDDS_PROFILE)
+    atexit.register(os.unlink, path)
+    os.environ['FASTRTPS_DEFAULT_PROFILES_FILE'] = path
+    return path
 
 
 class Replay(Node):
@@ -38,33 +126,21 @@ class Replay(Node):
 
     def __init__(self, **kwargs):
         super().__init__('replay', **kwargs)
-
-        def param(name, default, text):
-            return self.declare_parameter(name, default, ParameterDescriptor(
-                description=text, read_only=True)).value
-
-        path = param('bag', '', 'Bag directory or .mcap file to replay')
-        rate = param('rate', 1.0, 'Speed factor (2.0 = twice as fast as recorded)')
-        fast = param('as_fast_as_possible', False, 'Ignore the recorded timing')
-        self.loop = param('loop', False, 'Start again at the end, until stopped')
-        offset = param('start_offset', 0.0, 'Seconds of the bag to skip')
-        depth = param('qos_depth', 100, 'History depth of the publishers')
-        self.wait_for_subscribers = param(
-            'wait_for_subscribers', 0, 'Before starting, wait until every publisher has this '
-            'many subscriptions')
-        for name, text in (('topics', 'Recorded topics to replay (empty: all)'),
-                           ('remap', 'Remappings /recorded/topic:=/new/topic')):
-            self.declare_parameter(name, Parameter.Type.STRING_ARRAY,
-                                   ParameterDescriptor(description=text, read_only=True))
-        if not path:
-            raise ValueError('parameter bag is empty: give the bag directory or .mcap file, '
-                             'e.g. --ros-args -p bag:=run1')
-        self.reader = BagReader(path)
-        self.options = PlaybackOptions(rate=float(rate), as_fast_as_possible=bool(fast),
-                                       start_offset=float(offset),
-                                       topics=tuple(string_array(self, 'topics')),
-                                       remap=parse_remaps(string_array(self, 'remap')))
+        p = declare_specs(self, SPECS)
+        if not p['bag']:
+            raise NodeParameterError('replay: invalid parameter bag: empty; give the bag '
+                                     'directory or .mcap file, e.g. --ros-args -p bag:=run1')
+        self.loop = p['loop']
+        self.wait_for_subscribers = p['wait_for_subscribers']
+        self.ack_timeout = p['ack_timeout']
+        self.reader = BagReader(p['bag'])
+        self.options = PlaybackOptions(rate=p['rate'],
+                                       as_fast_as_possible=p['as_fast_as_possible'],
+                                       start_offset=p['start_offset'],
+                                       topics=tuple(p['topics']),
+                                       remap=parse_remaps(p['remap']), max_rate=p['max_rate'])
         self.publishers_by_topic = {}
+        reliable = {}
         for recorded, output in select_topics(self.reader, self.options).items():
             info = self.reader.topics[recorded]
             try:
@@ -76,17 +152,48 @@ class Replay(Node):
                 self.get_logger().warning(f'skipping {recorded}: type {info.type!r} is not '
                                           f'installed ({err})')
                 continue
-            qos = qos_to_rclpy(replay_profile(info.offered_qos, int(depth)))
-            self.publishers_by_topic[output] = self.create_publisher(msg_type, output, qos)
+            profile = replay_profile(info.offered_qos, p['qos_depth'])
+            events = PublisherEventCallbacks(matched=partial(self._on_matched, output))
+            self.publishers_by_topic[output] = self.create_publisher(
+                msg_type, output, qos_to_rclpy(profile), event_callbacks=events)
+            reliable[output] = profile.reliable
         if not self.publishers_by_topic:
-            raise ValueError(f'nothing to replay from {path}')
+            raise ValueError(f'nothing to replay from {p["bag"]}')
         self.options = PlaybackOptions(**{**self.options.__dict__, 'topics': tuple(
             t for t, o in select_topics(self.reader, self.options).items()
             if o in self.publishers_by_topic)})
-        self.sent = 0
+        if first_due(self.reader, self.options) is None:
+            if first_due(self.reader, PlaybackOptions(
+                    **{**self.options.__dict__, 'start_offset': 0.0})) is None:
+                raise ValueError(f'nothing to replay from {p["bag"]}: no messages on '
+                                 f'{", ".join(self.publishers_by_topic)}')
+            length = self.reader.duration / 1e9
+            which = ' of the selected topics' if p['topics'] else ''
+            raise NodeParameterError(
+                f'replay: invalid parameter start_offset: {p["start_offset"]:g} s is past the '
+                f'last message{which}; the bag holds {length:.3f} s (start_offset in [0, '
+                f'{length:.3f}] s)')
+        self.delivery = Delivery(reliable, p['qos_depth'], leaving_is_loss=not self.loop)
+        self.passes = 0
         self.get_logger().info(
             f'replaying {self.reader.path} ({self.reader.message_count} messages, '
             f'{self.reader.duration / 1e9:.3f} s) on {", ".join(self.publishers_by_topic)}')
+        if self.options.as_fast_as_possible and not self.options.max_rate:
+            self.get_logger().info(
+                'as fast as possible: paced by the acknowledgements of reliable subscribers, '
+                'which say "received", not "processed"; a keep-last subscriber slower than '
+                'that drops the oldest of its queue unseen by the replay: set max_rate below '
+                'its messages per second if it cannot keep up')
+
+    @property
+    def sent(self) -> int:
+        """Messages published so far (all topics, all passes)."""
+        return self.delivery.published
+
+    def _on_matched(self, topic: str, status) -> None:
+        joined = status.total_count_change
+        left = joined - status.current_count_change
+        self.delivery.matched(topic, status.current_count, joined, left)
 
     def wait_for_matches(self, executor, stop) -> bool:
         """Spin until every publisher has ``wait_for_subscribers`` subscriptions."""
@@ -97,42 +204,99 @@ class Replay(Node):
                 return True
             if time.monotonic() - last_log > 5.0:
                 last_log = time.monotonic()
-                self.get_logger().info(f'waiting for subscribers: {counts}')
+                short = [t for t, n in counts.items() if n < self.wait_for_subscribers]
+                self.get_logger().info(
+                    f'waiting for {self.wait_for_subscribers} subscriber(s) on every topic: '
+                    f'{counts}; select topics to replay only those with -p '
+                    f'"topics:=[...]" if {", ".join(short)} will have none')
             executor.spin_once(timeout_sec=0.05)
         return False
 
-    def play(self, executor, stop) -> None:
-        """Publish the bag (once, or until stopped with ``loop``)."""
-        passes = 0
+    def _drain_events(self, executor) -> None:
+        """Take the pending matched-subscription events (one callback per spin)."""
+        for _ in range(2 * len(self.publishers_by_topic) + 4):
+            executor.spin_once(timeout_sec=0)
+
+    def _poll_acks(self) -> None:
+        """Note topics whose reliable subscribers have acknowledged everything (no waiting)."""
+        for topic in self.delivery.unconfirmed():
+            if self.publishers_by_topic[topic].wait_for_all_acked(Duration(nanoseconds=0)):
+                self.delivery.confirmed(topic)
+
+    def _confirm(self, topic: str, pacer: Pacer | None = None) -> bool:
+        """Wait until every reliable subscriber of ``topic`` has everything (False: timeout)."""
+        begin = time.monotonic()
+        acked = self.publishers_by_topic[topic].wait_for_all_acked(
+            Duration(seconds=self.ack_timeout))
+        if pacer is not None:
+            pacer.paused(time.monotonic() - begin)
+        if not acked:
+            self.delivery.not_confirmed(topic, self.ack_timeout)
+            return False
+        self.delivery.confirmed(topic)
+        return True
+
+    def _wait_until(self, due: float, executor, stop) -> None:
         while not stop.is_set():
-            start = time.monotonic()
+            remaining = due - time.monotonic()
+            if remaining <= 0:
+                return
+            self._poll_acks()
+            executor.spin_once(timeout_sec=min(remaining, 0.05))
+
+    def play(self, executor, stop) -> bool:
+        """Publish the bag (once, or until stopped with ``loop``); False if it had to stop.
+
+        Before a topic would have more than ``qos_depth`` unacknowledged messages, the replay
+        waits for its reliable subscribers (up to ``ack_timeout``); a timeout stops it.
+        """
+        self._drain_events(executor)    # matches before the start are no late joins
+        for topic, publisher in self.publishers_by_topic.items():
+            self.delivery.start(topic, publisher.get_subscription_count())
+        while not stop.is_set():
+            pacer = Pacer(time.monotonic(), catch_up=not self.options.max_rate)
             for item in schedule(self.reader, self.options):
-                due = start + item.due_ns / 1e9
-                while not stop.is_set():
-                    remaining = due - time.monotonic()
-                    if remaining <= 0:
-                        break
-                    executor.spin_once(timeout_sec=min(remaining, 0.05))
+                if item.due_ns:
+                    self._wait_until(pacer.send_at(item.due_ns), executor, stop)
                 if stop.is_set():
-                    return
+                    return True
+                if (self.delivery.must_confirm(item.topic)
+                        and not self._confirm(item.topic, pacer)):
+                    self.get_logger().error(f'replay stopped after {self.sent} messages')
+                    return False
+                pacer.sending(item.due_ns, time.monotonic())
                 self.publishers_by_topic[item.topic].publish(item.data)
-                self.sent += 1
-                if self.options.as_fast_as_possible and self.sent % 64 == 0:
+                self.delivery.sent(item.topic)
+                if self.sent % 64 == 0:
                     executor.spin_once(timeout_sec=0)
-            passes += 1
+            self.passes += 1
             if not self.loop:
                 break
-        self.get_logger().info(f'replayed {self.sent} messages in {passes} pass(es)')
+        return True
 
-    def finish(self, timeout: float = 5.0) -> None:
-        """Give reliable subscribers up to ``timeout`` s to acknowledge the last messages."""
-        for publisher in self.publishers_by_topic.values():
-            publisher.wait_for_all_acked(Duration(seconds=timeout))
+    def finish(self, executor) -> int:
+        """Wait for the last acknowledgements, log what was sent; return the exit status."""
+        for topic in self.delivery.unconfirmed():
+            if not self.delivery.topics[topic].unacknowledged:   # not given up on already
+                self._confirm(topic)
+        self._drain_events(executor)
+        self.delivery.finish()
+        logger = self.get_logger()
+        logger.info(self.delivery.summary(self.passes))
+        for line in self.delivery.notes():
+            logger.warning(line)
+        problems = self.delivery.problems()
+        for line in problems:
+            logger.error(line)
+        if not problems and any(t.most for t in self.delivery.topics.values()):
+            logger.info('every reliable subscriber acknowledged every message')
+        return 1 if problems else 0
 
 
 def main(args=None) -> int:
-    """Replay until the bag ends (or SIGINT/SIGTERM); exit status 2 if the bag is refused."""
-    exit_if_help(args, __doc__, 'replay')
+    """Replay until the bag ends (or SIGINT/SIGTERM); see the module docstring for the status."""
+    exit_if_help(args, __doc__, 'replay', SPECS, read_only=lambda spec: True)
+    prompt_acknowledgements()
     error = init_rclpy(args)
     if error:
         print(error, file=sys.stderr)
@@ -141,6 +305,10 @@ def main(args=None) -> int:
     logger = rclpy.logging.get_logger('replay')
     try:
         node = Replay()
+    except NodeParameterError as err:
+        print(err, file=sys.stderr)
+        rclpy.try_shutdown()
+        return 2
     except (BagError, ValueError) as err:
         logger.error(str(err))
         rclpy.try_shutdown()
@@ -151,7 +319,7 @@ def main(args=None) -> int:
     try:
         if node.wait_for_matches(executor, stop):
             node.play(executor, stop)
-            node.finish()
+        status = node.finish(executor)
     except BagError as err:
         node.get_logger().error(f'replay stopped after {node.sent} messages: {err}')
         status = 2
