@@ -36,6 +36,7 @@ pytestmark = pytest.mark.ros
 ACCEL = f'{NAMESPACE}/vibration/accel'
 SPEED = f'{NAMESPACE}/vibration/shaft_speed'
 SLIP = f'{NAMESPACE}/vibration/cage_slip'
+EXTRA = f'{NAMESPACE}/vibration/extra'
 
 
 def start_recorder(processes, out, *params):
@@ -44,6 +45,18 @@ def start_recorder(processes, out, *params):
     for p in params:
         args += ['-p', p]
     return processes.start_python(args, name='recorder')
+
+
+def wait_recording(processes, rec, topics=(ACCEL, SPEED, '/diagnostics')):
+    """Wait until the recorder knows the publishers (not only they its subscription).
+
+    Its subscriptions to the contract topics exist from the start, so a test publisher
+    matches them at once; a message sent before the recorder's side has matched the
+    publisher too is repaired only from the publisher's history (depth 10 for
+    /diagnostics here), so publishing waits for the recorder to log each topic.
+    """
+    for topic in topics:
+        assert wait_for_log(processes, rec, f'recording {topic} ['), processes.log_of(rec)
 
 
 def check_stream(bag, batches):
@@ -77,15 +90,20 @@ def test_records_a_run_with_its_configuration(ros, processes, tmp_path):
     source = Source(ros)
     rec = start_recorder(processes, out)
     source.wait_matched([source.accel, source.speed, source.diag])
+    wait_recording(processes, rec)
     source.publish(40)
     source.wait_acked([source.accel, source.speed, source.diag])
-    # A topic that appears during the run is found by the periodic discovery.
+    # A contract topic whose publisher appears during the run (subscribed from the start),
+    # and another topic, found by the periodic discovery.
     from std_msgs.msg import Float64
     slip = source.node.create_publisher(Float64, 'vibration/cage_slip', 10)
-    source.wait_matched([slip])
+    extra = source.node.create_publisher(Float64, 'vibration/extra', 10)
+    source.wait_matched([slip, extra])
+    wait_recording(processes, rec, [SLIP, EXTRA])
     for k in range(5):
         slip.publish(Float64(data=0.01 * k))
-    source.wait_acked([slip])
+        extra.publish(Float64(data=0.02 * k))
+    source.wait_acked([slip, extra])
     assert wait_for_log(processes, rec, 'parameters of /line3/pump7/bearing_sim')
     sim.set_parameters([Parameter('radial_load', value=900.0)])
     assert wait_for_log(processes, rec, 'parameter change of /line3/pump7/bearing_sim: '
@@ -94,7 +112,7 @@ def test_records_a_run_with_its_configuration(ros, processes, tmp_path):
 
     check_stream(out, 40)
     reader = BagReader(out)
-    assert reader.topics[SLIP].message_count == 5
+    assert reader.topics[SLIP].message_count == reader.topics[EXTRA].message_count == 5
     assert 'Traceback' not in processes.log_of(rec)
     params = runinfo.decoded(reader.metadata_record(runinfo.PARAMETERS))
     expected = defaults(include_node=True)
@@ -118,6 +136,7 @@ def test_sigterm_finishes_the_bag_and_notes_a_missing_sim(ros, processes, tmp_pa
     source = Source(ros)
     rec = start_recorder(processes, out, 'sim_timeout:=0.5', 'chunk_interval:=5.0')
     source.wait_matched([source.accel, source.speed, source.diag])
+    wait_recording(processes, rec)
     source.publish(25)
     source.wait_acked([source.accel, source.speed, source.diag])
     assert wait_for_log(processes, rec, 'no parameter services')
@@ -134,6 +153,7 @@ def test_sigkill_leaves_a_recoverable_bag(ros, processes, tmp_path):
     source = Source(ros)
     rec = start_recorder(processes, out, 'chunk_interval:=0.2', 'sim_timeout:=0.5')
     source.wait_matched([source.accel, source.speed, source.diag])
+    wait_recording(processes, rec)
     source.publish(30)
     source.wait_acked([source.accel, source.speed, source.diag])
     mcap_file = out / 'killed_0.mcap'
@@ -158,3 +178,64 @@ def test_unwritable_output_is_a_clear_error(processes, tmp_path):
     log = processes.log_of(rec)
     assert 'cannot create bag directory' in log and 'Not a directory' in log
     assert 'Traceback' not in log
+
+
+def test_a_sim_started_after_the_recorder_is_recorded_from_its_first_batch(ros, processes,
+                                                                          tmp_path):
+    """Five runs: recorder up (default discovery_period, 1 s), then a fresh sim node.
+
+    The recorder subscribes to the contract topics at its start, so DDS matches the sim's
+    publishers before their first batch: the bag holds every batch from sample 0 (header stamp
+    = the sim's start stamp), contiguous. Polling the graph instead missed the first 3-16.
+    """
+    from rclpy.duration import Duration
+
+    from bearing_sim_ros.nodes.bearing_sim import BearingSimNode
+    for run in range(5):
+        namespace = f'/first/run{run}'
+        out = tmp_path / f'run{run}'
+        rec = processes.start_python(
+            ['-m', 'bearing_sim_ros.nodes.recorder', '--ros-args', '-r', f'__ns:={namespace}',
+             '-p', f'output:={out}', '-p', 'sim_timeout:=0.5'], name=f'recorder{run}')
+        assert wait_for_log(processes, rec, f'into {out}'), processes.log_of(rec)
+        sim = ros.add(BearingSimNode(context=ros.context, namespace=namespace))
+        try:
+            assert ros.spin_until(lambda sim=sim: sim.batches >= 10, 60)
+            sim.stop()
+            assert sim.pub_accel.wait_for_all_acked(Duration(seconds=20))
+            batches, start = sim.batches, sim._start_stamp_ns
+        finally:
+            ros.executor.remove_node(sim)
+            ros.nodes.remove(sim)
+            sim.destroy_node()
+        assert processes.stop(rec, signal.SIGINT) == 0, processes.log_of(rec)
+        with AnyReader([out]) as reader:
+            conns = [c for c in reader.connections if c.topic == f'{namespace}/vibration/accel']
+            stamps = [stamp_ns(reader.deserialize(raw, c.msgtype).header.stamp)
+                      for c, _, raw in reader.messages(connections=conns)]
+        assert stamps[:1] == [start], f'run {run}: the first batch is missing'
+        assert stamps == [start + k * 100_000_000 for k in range(batches)], f'run {run}'
+
+
+@pytest.mark.parametrize('param, expected', [
+    ('chunk_interval:=2', None),            # an integer for a double is that number
+    ('topics:=vibration/accel', None),      # one name for a list of names
+    ('chunk_interval:=-1.0', 'chunk_interval: -1.0 is out of range: float in [0, 3600] s'),
+    ('compression:=foo', "compression: 'foo' is not one of 'zstd', 'lz4', 'none'"),
+    ('chunk_size:=0', 'chunk_size: 0 is out of range: int in [1, 2147483647] B'),
+    ('qos_depth:=0', 'qos_depth: 0 is out of range: int in [1, 100000]'),
+    ('discovery_period:=0', 'discovery_period: 0.0 is out of range: float in [0.05, 60] s'),
+    ('fsync:=1', 'fsync: expected a bool, got 1'),
+    ('topics:=[1, 2]', 'topics: [1, 2] is not a list of strings'),
+])
+def test_bad_parameters_are_one_line_and_exit_2(processes, tmp_path, param, expected):
+    rec = start_recorder(processes, tmp_path / 'bag', param)
+    if expected is None:
+        assert wait_for_log(processes, rec, 'recording '), processes.log_of(rec)
+        assert processes.stop(rec, signal.SIGINT) == 0, processes.log_of(rec)
+        assert 'Traceback' not in processes.log_of(rec)
+        return
+    assert wait_for_exit(rec) == 2
+    lines = processes.log_of(rec).strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f'recorder: invalid parameter {expected}'), \
+        lines

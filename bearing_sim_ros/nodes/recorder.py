@@ -3,9 +3,14 @@
 """Record topics into a rosbag2 MCAP bag, with the run's configuration as metadata.
 
 Subscribes to every topic matching ``topics`` (default: everything under ``vibration/`` in the
-node's namespace, and ``/diagnostics``), found by periodic discovery, as raw CDR bytes, and
-writes them with :class:`bearing_sim_ros.bag.writer.BagWriter`. The ``bearing_sim`` node's
-parameters are read once it is available and stored as MCAP metadata (see
+node's namespace, and ``/diagnostics``) as raw CDR bytes, and writes them with
+:class:`bearing_sim_ros.bag.writer.BagWriter`. The topics of the simulator's contract
+(``vibration/accel``, ``shaft_speed``, ``cage_slip``, ``rms``, ``peak``, ``ground_truth``,
+``/diagnostics``) that ``topics`` selects are subscribed at the start, reliable and volatile:
+DDS matches a simulator started later before its first batch, so the bag holds the stream from
+batch 0. Other topics are found by periodic discovery (``discovery_period``); a publisher whose
+QoS or type the start-up subscription does not match gets a subscription that does. The
+``bearing_sim`` node's parameters are read once it is available and stored as MCAP metadata (see
 :mod:`bearing_sim_ros.bag.runinfo`); live changes are appended as they happen, and a sim
 restarted under the same name is read and stored again.
 
@@ -19,26 +24,71 @@ Run::
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 from datetime import datetime
 from functools import partial
 import os
 import sys
 import time
 
-from rcl_interfaces.msg import ParameterDescriptor, ParameterEvent
+from rcl_interfaces.msg import ParameterEvent
 import rclpy
+from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import parameter_value_to_python
 from rclpy.parameter_client import AsyncParameterClient
 from rclpy.qos import qos_profile_parameter_events
+from rclpy.subscription import Subscription
 
 from ..bag import runinfo
 from ..bag.errors import BagWriteError
-from ..bag.qos import request_profile
+from ..bag.qos import QosProfile, request_profile
+from ..bag.simstream import TOPIC_TYPES
 from ..bag.writer import BagWriter
-from .bag_common import import_message, qos_from_rclpy, qos_to_rclpy
+from ..model.params import ParamSpec
+from .bag_common import ListSpec, declare_specs, import_message, qos_from_rclpy, qos_to_rclpy
+from .descriptors import NodeParameterError
 from .runtime import exit_if_help, init_rclpy, stop_on_signals
+
+CONTRACT_TOPICS = {**TOPIC_TYPES, '/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray'}
+"""The simulator's topics (docs/DESIGN.md; relative names are in the recorder's namespace)
+and their types: subscribed at the start."""
+
+SPECS: tuple[ParamSpec, ...] = (
+    ParamSpec('output', '', 'Bag directory to create (empty: bearing_sim_<date>-<time>)'),
+    ListSpec('topics', ['vibration/', '/diagnostics'],
+             "Topics to record; a name ending in '/' is a prefix; relative names are in the "
+             "node's namespace"),
+    ParamSpec('discovery_period', 1.0, 'Seconds between looks for new topics (the '
+              "simulator's topics are subscribed from the start)", 's', low=0.05, high=60.0),
+    ParamSpec('sim_node', 'bearing_sim', 'Node whose parameters go into the metadata'),
+    ParamSpec('sim_timeout', 5.0, 'Seconds to wait for the sim node before noting its absence',
+              's', low=0.0, high=3600.0),
+    ParamSpec('compression', 'zstd', 'Chunk compression', choices=('zstd', 'lz4', 'none')),
+    ParamSpec('chunk_size', 1024 * 1024, 'Uncompressed bytes per chunk', 'B', low=1,
+              high=2**31 - 1),
+    ParamSpec('chunk_interval', 1.0, 'Seconds after which a chunk is written anyway (bounds '
+              'the loss after a hard kill; 0: by size only)', 's', low=0.0, high=3600.0),
+    ParamSpec('max_bag_size', 0, 'Split into a new file after this many bytes (0: never)', 'B',
+              low=0, high=2**62),
+    ParamSpec('max_bag_duration', 0.0, 'Split after this many seconds (0: never)', 's',
+              low=0.0, high=1e9),
+    ParamSpec('qos_depth', 100, 'History depth of the subscriptions', low=1, high=100_000),
+    ParamSpec('fsync', False, 'fsync every chunk (survives power loss; slower)'),
+)
+"""The recorder's parameters (all read-only)."""
+
+
+@dataclass
+class _Stream:
+    """One recorded topic: its subscription and whether the bag has its channel yet."""
+
+    subscription: Subscription
+    type: str
+    request: QosProfile
+    in_bag: bool = False
+    pending: list[tuple[bytes, dict]] = field(default_factory=list)
 
 
 def _absolute(pattern: str, namespace: str) -> str:
@@ -52,32 +102,19 @@ class Recorder(Node):
 
     def __init__(self, **kwargs):
         super().__init__('recorder', **kwargs)
-        stamp = datetime.now().strftime('%Y_%m_%d-%H_%M_%S')
-        p = {name: self.declare_parameter(name, default, ParameterDescriptor(
-            description=text, read_only=True)).value for name, default, text in (
-            ('output', f'bearing_sim_{stamp}', 'Bag directory to create'),
-            ('topics', ['vibration/', '/diagnostics'],
-             "Topics to record; a name ending in '/' is a prefix; relative names are in "
-             "the node's namespace"),
-            ('discovery_period', 1.0, 'Seconds between looks for new topics'),
-            ('sim_node', 'bearing_sim', 'Node whose parameters go into the metadata'),
-            ('sim_timeout', 5.0, 'Seconds to wait for the sim node before noting its absence'),
-            ('compression', 'zstd', 'Chunk compression: zstd, lz4 or none'),
-            ('chunk_size', 1024 * 1024, 'Uncompressed bytes per chunk'),
-            ('chunk_interval', 1.0, 'Seconds after which a chunk is written anyway (bounds '
-             'the loss after a hard kill)'),
-            ('max_bag_size', 0, 'Split into a new file after this many bytes (0: never)'),
-            ('max_bag_duration', 0.0, 'Split after this many seconds (0: never)'),
-            ('qos_depth', 100, 'History depth of the subscriptions'),
-            ('fsync', False, 'fsync every chunk (survives power loss; slower)'),
-        )}
+        p = declare_specs(self, SPECS)
+        if not p['sim_node']:
+            raise NodeParameterError('recorder: invalid parameter sim_node: empty; give the '
+                                     'name of the simulator node, e.g. -p sim_node:=bearing_sim')
+        if not p['output']:
+            p['output'] = f'bearing_sim_{datetime.now().strftime("%Y_%m_%d-%H_%M_%S")}'
         self.topic_patterns = [_absolute(t, self.get_namespace()) for t in p['topics']]
-        self.discovery_period = float(p['discovery_period'])
-        self.qos_depth = int(p['qos_depth'])
-        self.sim_timeout = float(p['sim_timeout'])
+        self.discovery_period = p['discovery_period']
+        self.qos_depth = p['qos_depth']
+        self.sim_timeout = p['sim_timeout']
         self.failed: str | None = None
         self.received = 0
-        self._subs = {}
+        self._streams: dict[str, _Stream] = {}
         self._ignored: set[str] = set()
         self.bag = BagWriter(p['output'], compression=p['compression'],
                              chunk_size=p['chunk_size'], chunk_interval=p['chunk_interval'],
@@ -100,6 +137,7 @@ class Recorder(Node):
                                  qos_profile_parameter_events)
         self.create_timer(self.discovery_period, self._discover)
         self.create_timer(0.1, self._flush)
+        self._subscribe_contract()
         self.get_logger().info(f'recording {", ".join(self.topic_patterns)} into '
                                f'{self.bag.path}')
         self._discover()
@@ -116,46 +154,112 @@ class Recorder(Node):
                 return True
         return False
 
+    def _subscribe_contract(self) -> None:
+        """Subscribe to the selected contract topics before any publisher exists."""
+        request = QosProfile(history=1, depth=self.qos_depth, reliability=1, durability=2)
+        for relative, type_name in CONTRACT_TOPICS.items():
+            name = _absolute(relative, self.get_namespace())
+            if self._selected(name):
+                self._subscribe(name, type_name, request)
+
+    def _subscribe(self, name: str, type_name: str, request: QosProfile) -> bool:
+        """(Re)create the subscription of ``name``; False if its type is not installed."""
+        try:
+            msg_type = import_message(type_name)
+        except (ImportError, ValueError) as err:
+            self._ignore(name, f'its type {type_name} is not installed ({err})')
+            return False
+        old = self._streams.pop(name, None)
+        if old is not None:
+            self.destroy_subscription(old.subscription)
+        events = SubscriptionEventCallbacks(matched=partial(self._on_matched, name))
+        subscription = self.create_subscription(
+            msg_type, name, partial(self._on_message, name), qos_to_rclpy(request), raw=True,
+            event_callbacks=events)
+        self._streams[name] = _Stream(subscription, type_name, request,
+                                      in_bag=old is not None and old.in_bag,
+                                      pending=[] if old is None else old.pending)
+        return True
+
     def _discover(self) -> None:
         self._query_sim()
         for name, types in self.get_topic_names_and_types():
-            if name in self._subs or name in self._ignored or not self._selected(name):
+            if name in self._ignored or not self._selected(name):
                 continue
-            publishers = self.get_publishers_info_by_topic(name)
-            if not publishers:
+            stream = self._streams.get(name)
+            if stream is not None and stream.in_bag:
                 continue
-            if len(types) != 1:
-                self._ignore(name, f'it has several types ({", ".join(types)})')
-                continue
-            try:
-                msg_type = import_message(types[0])
-            except (ImportError, ValueError) as err:
-                self._ignore(name, f'its type {types[0]} is not installed ({err})')
-                continue
-            offered = [qos_from_rclpy(info.qos_profile) for info in publishers]
-            digest = publishers[0].topic_type_hash
-            try:
-                self.bag.add_topic(name, types[0], offered,
-                                   type_description_hash=str(digest) if digest.version > 0
-                                   else None)
-            except BagWriteError as err:
-                self._fail(err)
+            self._discover_topic(name, types)
+
+    def _discover_topic(self, name: str, types: list[str] | None = None) -> None:
+        """Look at the publishers of ``name``: subscribe as they offer, add it to the bag."""
+        publishers = self.get_publishers_info_by_topic(name)
+        if not publishers:
+            return
+        if types is None:
+            types = sorted({info.topic_type for info in publishers})
+        if len(types) != 1:
+            self._ignore(name, f'it has several types ({", ".join(types)})')
+            return
+        offered = [qos_from_rclpy(info.qos_profile) for info in publishers]
+        request = request_profile(offered, self.qos_depth)
+        stream = self._streams.get(name)
+        if stream is None or stream.type != types[0] or (
+                (stream.request.reliable, stream.request.transient_local)
+                != (request.reliable, request.transient_local)):
+            if stream is not None and stream.in_bag:
+                return  # recorded already with that type and QoS; later changes are not
+            if not self._subscribe(name, types[0], request):
                 return
-            request = request_profile(offered, self.qos_depth)
-            self._subs[name] = self.create_subscription(
-                msg_type, name, partial(self._on_message, name), qos_to_rclpy(request),
-                raw=True)
-            self.get_logger().info(
-                f'recording {name} [{types[0]}] from {len(publishers)} publisher(s), '
-                f'{"reliable" if request.reliable else "best effort"}')
+        self._add_to_bag(name, types[0], publishers, offered)
+
+    def _add_to_bag(self, name: str, type_name: str, publishers, offered) -> None:
+        """Give ``name`` its channel (with the offered QoS) and write what was kept for it."""
+        stream = self._streams[name]
+        if stream.in_bag:
+            return
+        digest = publishers[0].topic_type_hash
+        try:
+            self.bag.add_topic(name, type_name, offered,
+                               type_description_hash=str(digest) if digest.version > 0
+                               else None)
+        except BagWriteError as err:
+            self._fail(err)
+            return
+        stream.in_bag = True
+        self.get_logger().info(
+            f'recording {name} [{type_name}] from {len(publishers)} publisher(s), '
+            f'{"reliable" if stream.request.reliable else "best effort"}')
+        pending, stream.pending = stream.pending, []
+        for data, info in pending:
+            self._write(name, data, info)
+
+    def _on_matched(self, name: str, status) -> None:
+        if status.current_count_change > 0 and name in self._streams \
+                and not self._streams[name].in_bag:
+            self._discover_topic(name)
 
     def _ignore(self, name: str, reason: str) -> None:
         self._ignored.add(name)
+        stream = self._streams.get(name)
+        if stream is not None and not stream.in_bag:
+            self.destroy_subscription(self._streams.pop(name).subscription)
         self.get_logger().warning(f'not recording {name}: {reason}')
 
     def _on_message(self, topic: str, data: bytes, info: dict) -> None:
         if self.failed:
             return
+        stream = self._streams.get(topic)
+        if stream is None:
+            return  # a subscription replaced a moment ago
+        if not stream.in_bag:
+            # Faster than the graph: keep it until the publisher's QoS is known.
+            stream.pending.append((data, info))
+            self._discover_topic(topic)
+            return
+        self._write(topic, data, info)
+
+    def _write(self, topic: str, data: bytes, info: dict) -> None:
         log_time = info.get('received_timestamp') or time.time_ns()
         try:
             self.bag.write(topic, data, log_time=log_time,
@@ -293,15 +397,22 @@ class Recorder(Node):
 
 
 def main(args=None) -> int:
-    """Run the recorder until SIGINT/SIGTERM; exit status 1 if the bag could not be written."""
-    exit_if_help(args, __doc__, 'recorder')
+    """Run the recorder until SIGINT/SIGTERM.
+
+    Exit status 1 if the bag could not be written, 2 for a bad parameter or ROS argument.
+    """
+    exit_if_help(args, __doc__, 'recorder', SPECS, read_only=lambda spec: True)
     error = init_rclpy(args)
     if error:
         print(error, file=sys.stderr)
-        return 1
+        return 2
     stop = stop_on_signals()
     try:
         node = Recorder()
+    except NodeParameterError as err:
+        print(err, file=sys.stderr)
+        rclpy.try_shutdown()
+        return 2
     except (BagWriteError, ValueError) as err:
         rclpy.logging.get_logger('recorder').error(str(err))
         rclpy.try_shutdown()
