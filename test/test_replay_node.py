@@ -452,3 +452,33 @@ def test_an_integer_rate_is_that_rate_and_the_count_is_reported(processes, bag):
         in log
     assert f'{ACCEL}: no subscriber, its {BATCHES} messages reached nobody' in log
     assert 'Traceback' not in log
+
+
+def test_as_fast_as_possible_into_the_analyzer_loses_nothing(ros, processes, tmp_path):
+    """Issue 16 #6: the analyzer got 223 of 2455 batches (76 resets) from a fast replay.
+
+    The analyzer's keep-all queue acknowledges a batch only once it holds it, and the replay
+    paces to acknowledgements: every batch is analysed, none is a gap.
+    """
+    from diagnostic_msgs.msg import DiagnosticArray
+
+    from bearing_sim_ros.offline import simulate_bag
+    bag = tmp_path / 'sim60'
+    simulate_bag({'defect.location': 'outer'}, 60.0, str(bag))
+    inputs = []
+    ros.node('input_listener').create_subscription(
+        DiagnosticArray, '/diagnostics',
+        lambda m: inputs.extend({kv.key: kv.value for kv in s.values} for s in m.status
+                                if s.name == '/envelope_analyzer: input'), 100)
+    analyzer = start_analyzer(processes, '/')
+    assert ros.spin_until(lambda: inputs or analyzer.poll() is not None, 60.0)
+    replay = start_replay(processes, bag, 'as_fast_as_possible:=true')
+    assert ros.spin_until(lambda: replay.poll() is not None and inputs
+                          and inputs[-1].get('batches') == '600', 120.0), \
+        (inputs[-1:], processes.log_of(replay))
+    assert replay.returncode == 0, processes.log_of(replay)
+    ros.spin_for(1.0)
+    assert processes.stop(analyzer) == 0
+    last = inputs[-1]
+    assert (last['batches'], last['rejected'], last['resets']) == ('600', '0', '0'), last
+    assert last['windows'] == '119'          # 60 s: 1 s windows every 0.5 s

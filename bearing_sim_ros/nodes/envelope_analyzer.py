@@ -27,7 +27,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import PointCloud2, PointField
 from std_msgs.msg import Float64
 
@@ -44,6 +44,12 @@ from bearing_sim_ros.nodes.descriptors import (
 )
 from bearing_sim_ros.nodes.graph import publishers_on
 from bearing_sim_ros.nodes.runtime import exit_if_help, spin_nodes
+
+ACCEL_QOS = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE)
+"""Reliable and keep-all: a batch is acknowledged only once it is in this node's queue, and it
+stays there until analysed, so a source that paces to acknowledgements (``replay`` as fast as
+possible) cannot outrun the analysis, and a live outage is repaired from the sim's 10 s of
+history instead of becoming a gap. (Keep-last 100 acknowledged batches it then dropped unread.)"""
 
 LEVELS = (DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR)
 LEVEL_TEXT = {DiagnosticStatus.OK: 'OK', DiagnosticStatus.WARN: 'WARN',
@@ -90,8 +96,7 @@ class EnvelopeAnalyzer(Node):
         # One number per mode and window for plotting tools (Foxglove, PlotJuggler).
         self._snr_pubs = {m: self.create_publisher(Float64, f'vibration/snr_db/{m}', 10)
                           for m in MODES}
-        # Depth 100 = the sim's 10 s of history: a 10 s outage is repaired, not a gap.
-        self.create_subscription(PointCloud2, 'vibration/accel', self._on_accel, 100)
+        self.create_subscription(PointCloud2, 'vibration/accel', self._on_accel, ACCEL_QOS)
         self.create_subscription(Float64, 'vibration/shaft_speed', self._on_speed, 10)
         self.create_timer(0.5, self._on_timer)
         self._publish_alarms(changed=())

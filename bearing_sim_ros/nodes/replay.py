@@ -70,8 +70,9 @@ SPECS: tuple[ParamSpec, ...] = (
               low=0.0),
     ParamSpec('qos_depth', 100, 'History depth of the publishers: also the messages a topic '
               'may have unacknowledged', low=1, high=100_000),
-    ParamSpec('wait_for_subscribers', 0, 'Before starting, wait until every publisher has '
-              'this many subscriptions', low=0, high=1000),
+    ParamSpec('wait_for_subscribers', 0, 'Before starting, wait until every vibration/accel '
+              'stream (every topic if the bag has none) has this many subscriptions; the side '
+              'topics (speed, slip, ground truth) are not waited for', low=0, high=1000),
     ParamSpec('ack_timeout', 10.0, 'Seconds a reliable subscriber may take to acknowledge '
               'before it is reported as missing messages (exit status 1)', 's', low=5.0,
               high=3600.0),
@@ -196,19 +197,25 @@ class Replay(Node):
         self.delivery.matched(topic, status.current_count, joined, left)
 
     def wait_for_matches(self, executor, stop) -> bool:
-        """Spin until every publisher has ``wait_for_subscribers`` subscriptions."""
+        """Spin until every accel publisher has ``wait_for_subscribers`` subscriptions.
+
+        Only the ``vibration/accel`` streams are waited for (every topic if the bag has none): a
+        consumer of the stream needs not subscribe to the ground truth or the cage slip, and
+        waiting for those would wait for ever.
+        """
         last_log = time.monotonic()
+        streams = [t for t in self.publishers_by_topic if t.endswith('vibration/accel')]
+        waited = streams or list(self.publishers_by_topic)
         while not stop.is_set():
-            counts = {t: p.get_subscription_count() for t, p in self.publishers_by_topic.items()}
+            counts = {t: self.publishers_by_topic[t].get_subscription_count() for t in waited}
             if all(n >= self.wait_for_subscribers for n in counts.values()):
                 return True
             if time.monotonic() - last_log > 5.0:
                 last_log = time.monotonic()
                 short = [t for t, n in counts.items() if n < self.wait_for_subscribers]
                 self.get_logger().info(
-                    f'waiting for {self.wait_for_subscribers} subscriber(s) on every topic: '
-                    f'{counts}; select topics to replay only those with -p '
-                    f'"topics:=[...]" if {", ".join(short)} will have none')
+                    f'waiting for {self.wait_for_subscribers} subscriber(s) on '
+                    f'{", ".join(short)}: {counts}')
             executor.spin_once(timeout_sec=0.05)
         return False
 
