@@ -482,3 +482,21 @@ def test_as_fast_as_possible_into_the_analyzer_loses_nothing(ros, processes, tmp
     last = inputs[-1]
     assert (last['batches'], last['rejected'], last['resets']) == ('600', '0', '0'), last
     assert last['windows'] == '119'          # 60 s: 1 s windows every 0.5 s
+
+
+@pytest.mark.parametrize('remap', [None, "remap:=['bad ns!!/vibration/accel:=/x y/accel']"])
+def test_a_topic_name_ros_cannot_advertise_is_one_line_and_exit_2(processes, tmp_path, remap):
+    """Issue 16 #9: a bag imported with --namespace "bad ns!!" crashed the replay."""
+    from rclpy.serialization import serialize_message
+    path = tmp_path / 'badns'
+    with BagWriter(path) as writer:
+        writer.add_topic('bad ns!!/vibration/accel', 'sensor_msgs/msg/PointCloud2',
+                         [QosProfile(history=1, depth=10, reliability=1, durability=2)])
+        for k in range(5):
+            writer.write('bad ns!!/vibration/accel', dds(serialize_message(accel_msg(k))),
+                         log_time=T0 + k * 100_000_000)
+    replay = start_plain_replay(processes, path, *([remap] if remap else []))
+    assert wait_for_exit(replay, 30) == 2
+    lines = processes.log_of(replay).strip().splitlines()
+    assert len(lines) == 1 and "cannot replay 'bad ns!!/vibration/accel'" in lines[0], lines
+    assert 'is not a valid name token' in lines[0] and 'Traceback' not in lines[0]

@@ -40,6 +40,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 
 from ..bag.errors import BagError
+from ..bag.names import name_problem
 from ..bag.playback import (
     Delivery,
     Pacer,
@@ -144,6 +145,11 @@ class Replay(Node):
         reliable = {}
         for recorded, output in select_topics(self.reader, self.options).items():
             info = self.reader.topics[recorded]
+            problem = name_problem(output, 'topic name')
+            if problem:    # a bag written by another tool, or a remap target we were given
+                hint = (f' (rename it: -p "remap:=[\'{recorded}:=/new/name\']")'
+                        if output == recorded else '')
+                raise ValueError(f'cannot replay {recorded!r}: {problem}{hint}')
             try:
                 msg_type = import_message(info.type)
             except (ImportError, ValueError) as err:
