@@ -227,6 +227,8 @@ def test_a_sim_started_after_the_recorder_is_recorded_from_its_first_batch(ros, 
     ('discovery_period:=0', 'discovery_period: 0.0 is out of range: float in [0.05, 60] s'),
     ('fsync:=1', 'fsync: expected a bool, got 1'),
     ('topics:=[1, 2]', 'topics: [1, 2] is not a list of strings'),
+    ("topics:=['bad ns/']", "topics: 'bad ns/': topic name 'bad ns': 'bad ns' is not a valid"),
+    ("topics:=['vibration//accel']", "topics: 'vibration//accel': topic name"),
 ])
 def test_bad_parameters_are_one_line_and_exit_2(processes, tmp_path, param, expected):
     rec = start_recorder(processes, tmp_path / 'bag', param)

@@ -43,6 +43,7 @@ from rclpy.subscription import Subscription
 
 from ..bag import runinfo
 from ..bag.errors import BagWriteError
+from ..bag.names import name_problem
 from ..bag.qos import QosProfile, request_profile
 from ..bag.simstream import TOPIC_TYPES
 from ..bag.writer import BagWriter
@@ -108,6 +109,13 @@ class Recorder(Node):
                                      'name of the simulator node, e.g. -p sim_node:=bearing_sim')
         if not p['output']:
             p['output'] = f'bearing_sim_{datetime.now().strftime("%Y_%m_%d-%H_%M_%S")}'
+        for pattern in p['topics']:
+            # A pattern is a topic name, or a prefix of them ending in '/' ('vibration/').
+            problem = name_problem(pattern.rstrip('/') or '/', 'namespace'
+                                   if pattern.strip('/') == '' else 'topic name')
+            if problem:
+                raise NodeParameterError(f'recorder: invalid parameter topics: {pattern!r}: '
+                                         f'{problem}')
         self.topic_patterns = [_absolute(t, self.get_namespace()) for t in p['topics']]
         self.discovery_period = p['discovery_period']
         self.qos_depth = p['qos_depth']
