@@ -34,10 +34,13 @@ from bearing_sim_ros.bag.__main__ import main as bag_main
 from bearing_sim_ros.bag.errors import BagCorruptError
 from bearing_sim_ros.bag.reader import BagReader
 from bearing_sim_ros.bag.recover import recover
+from bearing_sim_ros.bag.simstream import TOPIC_TYPES
 from bearing_sim_ros.bag.writer import BagWriter
 from bearing_sim_ros.cli import main as cli_main
 
 CHUNK = 64 * 1024
+MESSAGES = 25 * len(TOPIC_TYPES)
+"""The simulated 2.5 s: 25 batches, one message per batch on each of the simulator's topics."""
 DAMAGES = ['zero-4k-after-header', 'flip-bit-at-37']
 """Row 4 and row 5 of the issue; the flip (bit 2 of byte +37, the compression string's length)
 made the reader allocate gigabytes from the record that followed (MemoryError)."""
@@ -137,7 +140,7 @@ def test_analyze_refuses_a_damaged_chunk_before_any_output(chunked_outer, tmp_pa
 def test_the_intact_chunked_bag_is_accepted(chunked_outer, capsys):
     bag, _, _ = chunked_outer
     reader = BagReader(bag)
-    assert sum(1 for _ in reader.messages()) == reader.message_count == 100
+    assert sum(1 for _ in reader.messages()) == reader.message_count == MESSAGES
     assert bag_main(['info', str(bag)]) == 0
     assert cli_main(['analyze', str(bag), '--json']) == 0
     assert '"verdict": "outer"' in capsys.readouterr().out
@@ -164,7 +167,7 @@ def test_recover_keeps_the_other_chunks_and_says_what_it_dropped(chunked_outer, 
     src, mcap, _ = chunked_outer
     bag, index = damaged_copy(chunked_outer, tmp_path, how)
     lost = chunk_messages(mcap, index)
-    assert 0 < sum(lost.values()) < 100
+    assert 0 < sum(lost.values()) < MESSAGES
     capsys.readouterr()
     assert bag_main(['recover', str(bag)]) == 0
     out, err = capsys.readouterr()
@@ -177,7 +180,7 @@ def test_recover_keeps_the_other_chunks_and_says_what_it_dropped(chunked_outer, 
     kept = Counter((m.topic, m.log_time, m.sequence) for m in reader.messages())
     everything = Counter((m.topic, m.log_time, m.sequence) for m in BagReader(src).messages())
     assert kept == everything - lost
-    assert reader.message_count == 100 - sum(lost.values())
+    assert reader.message_count == MESSAGES - sum(lost.values())
     assert reader.metadata_record('bearing_sim.geometry')  # the run's records survive
     assert bag_main(['info', str(bag)]) == 0
     assert cli_main(['analyze', str(bag), '--json']) == 0
@@ -298,8 +301,8 @@ def test_a_damaged_message_index_is_refused_and_its_chunk_kept(chunked_outer, tm
     with pytest.raises(BagCorruptError, match='chunk 1 .*message index lists'):
         BagReader(bag)
     (salvaged,) = recover(bag).salvaged
-    assert not salvaged.dropped and salvaged.messages == 100
-    assert sum(1 for _ in BagReader(bag).messages()) == 100
+    assert not salvaged.dropped and salvaged.messages == MESSAGES
+    assert sum(1 for _ in BagReader(bag).messages()) == MESSAGES
 
 
 def test_a_damaged_summary_is_refused_and_rebuilt_from_the_data(chunked_outer, tmp_path):
@@ -314,5 +317,5 @@ def test_a_damaged_summary_is_refused_and_rebuilt_from_the_data(chunked_outer, t
     with pytest.raises(BagCorruptError, match='does not match its CRC'):
         BagReader(bag)
     (rebuilt,) = recover(bag).recovered
-    assert rebuilt.messages == 100
-    assert sum(1 for _ in BagReader(bag).messages()) == 100
+    assert rebuilt.messages == MESSAGES
+    assert sum(1 for _ in BagReader(bag).messages()) == MESSAGES
