@@ -51,6 +51,21 @@ def float64_cdr(value: float) -> bytes:
                                  'std_msgs/msg/Float64').tobytes()
 
 
+PLAY_ACCEL = '/p/vibration/accel'
+PLAY_SPEED = '/p/vibration/shaft_speed'
+
+
+def playback_bag(path) -> None:
+    """Write 20 accel batches at 10 Hz, each followed 5 ms later by a speed (the replay tests)."""
+    from bearing_sim_ros.bag.writer import BagWriter
+    with BagWriter(path) as bag:
+        bag.add_topic(PLAY_ACCEL, 'sensor_msgs/msg/PointCloud2')
+        bag.add_topic(PLAY_SPEED, 'std_msgs/msg/Float64')
+        for k in range(20):
+            bag.write(PLAY_ACCEL, accel_cdr(k), log_time=batch_time(k))
+            bag.write(PLAY_SPEED, float64_cdr(k), log_time=batch_time(k) + 5_000_000)
+
+
 def batch_time(index: int, batch: int = BATCH, rate: int = RATE, t0: int = T0) -> int:
     return sample_time_ns(t0, index * batch, rate)
 

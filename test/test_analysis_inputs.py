@@ -16,6 +16,7 @@ import math
 import subprocess
 import sys
 
+from bag_helpers import float64_cdr
 import numpy as np
 import pytest
 
@@ -31,48 +32,37 @@ OFFERED = [QosProfile(history=1, depth=100, reliability=1, durability=2)]
 
 
 def _write_streams(path, streams, seconds=4.0):
-    """Write a bag with one simulated stream per namespace: {namespace: (params, speed)}.
+    """Write a bag with simulated streams: ``{namespace: (params, speed_rpm, with_accel)}``.
 
-    ``write_speed`` may be a number of rpm to publish on that namespace's speed topic instead
-    of the simulated one, or None for no speed topic.
+    ``speed_rpm`` is published on the namespace's ``vibration/shaft_speed`` with every batch
+    (None: no speed topic); ``with_accel`` False leaves that namespace's accel topic out.
     """
-    sims = {ns: BearingSimulator(p) for ns, (p, _) in streams.items()}
+    sims = {ns: BearingSimulator(p) for ns, (p, _, _) in streams.items()}
     encoder = CdrEncoder('bearing_housing')
     with BagWriter(path) as bag:
-        for ns, (_, speed) in streams.items():
+        for ns, (_, rpm, with_accel) in streams.items():
             prefix = '' if ns == '/' else ns
-            if sims[ns] is not None and speed != 'omit-accel':
+            if with_accel:
                 bag.add_topic(f'{prefix}/vibration/accel', 'sensor_msgs/msg/PointCloud2',
                               OFFERED)
-            if speed is not None:
+            if rpm is not None:
                 bag.add_topic(f'{prefix}/vibration/shaft_speed', 'std_msgs/msg/Float64',
                               OFFERED)
-        speed_cdr = {}
-        for ns, (_, speed) in streams.items():
-            if isinstance(speed, float):
-                speed_cdr[ns] = _float64(speed * 2 * math.pi / 60)
         for k in range(int(seconds * 10)):
-            for ns, (_, speed) in streams.items():
+            for ns, (_, rpm, with_accel) in streams.items():
                 prefix = '' if ns == '/' else ns
                 batch = next_batch(sims[ns], 1200, T0)
-                cdr = encoder.encode(batch)
-                if speed is not None:
+                if rpm is not None:
                     bag.write(f'{prefix}/vibration/shaft_speed',
-                              speed_cdr.get(ns, cdr['vibration/shaft_speed']),
+                              float64_cdr(rpm * 2 * math.pi / 60),
                               log_time=batch.stamp_ns, publish_time=batch.stamp_ns,
                               sequence=k + 1)
-                if speed != 'omit-accel':
-                    bag.write(f'{prefix}/vibration/accel', cdr['vibration/accel'],
+                if with_accel:
+                    bag.write(f'{prefix}/vibration/accel',
+                              encoder.encode(batch)['vibration/accel'],
                               log_time=batch.stamp_ns, publish_time=batch.stamp_ns,
                               sequence=k + 1)
     return path
-
-
-def _float64(value):
-    from rosbags.typesys import Stores, get_typestore
-    store = get_typestore(Stores.ROS2_JAZZY)
-    return bytes(store.serialize_cdr(store.types['std_msgs/msg/Float64'](data=value),
-                                     'std_msgs/msg/Float64'))
 
 
 OUTER = {'defect.location': 'outer', 'radial_load': 800.0}
@@ -81,8 +71,8 @@ OUTER = {'defect.location': 'outer', 'radial_load': 800.0}
 def test_each_stream_takes_the_speed_of_its_own_namespace(tmp_path):
     """Issue 16 #3: /a's 3000 rpm paired with /b's outer fault gave "healthy"."""
     bag = _write_streams(tmp_path / 'two', {
-        '/a': ({'shaft_speed_rpm': 3000.0}, 'omit-accel'),   # a speed topic, no accel
-        '/b': ({**OUTER, 'shaft_speed_rpm': 1750.0}, 1750.0),
+        '/a': ({'shaft_speed_rpm': 3000.0}, 3000.0, False),   # a speed topic, no accel
+        '/b': ({**OUTER, 'shaft_speed_rpm': 1750.0}, 1750.0, True),
     })
     (result,) = analyze_bag_streams(str(bag))
     assert result.namespace == '/b' and result.speed_source == '/b/vibration/shaft_speed'
@@ -92,8 +82,8 @@ def test_each_stream_takes_the_speed_of_its_own_namespace(tmp_path):
 
 def test_every_namespace_of_a_bag_gets_its_own_verdict(tmp_path):
     bag = _write_streams(tmp_path / 'plant', {
-        '/line1/pump1': ({**OUTER, 'shaft_speed_rpm': 1750.0}, 1750.0),
-        '/line1/pump2': ({'shaft_speed_rpm': 3000.0, 'radial_load': 800.0}, 3000.0),
+        '/line1/pump1': ({**OUTER, 'shaft_speed_rpm': 1750.0}, 1750.0, True),
+        '/line1/pump2': ({'shaft_speed_rpm': 3000.0, 'radial_load': 800.0}, 3000.0, True),
     })
     out = subprocess.run([sys.executable, '-m', 'bearing_sim_ros.cli', 'analyze', str(bag),
                           '--json'], capture_output=True, text=True, timeout=300)
@@ -108,7 +98,7 @@ def test_every_namespace_of_a_bag_gets_its_own_verdict(tmp_path):
 
 
 def test_a_stream_without_any_speed_is_refused(tmp_path):
-    bag = _write_streams(tmp_path / 'nospeed', {'/c': (OUTER, None)})
+    bag = _write_streams(tmp_path / 'nospeed', {'/c': (OUTER, None, True)})
     with pytest.raises(OfflineError, match='/c/vibration/accel has no /c/vibration/shaft_speed '
                                            'and the bag records no shaft speed'):
         analyze_bag_streams(str(bag))

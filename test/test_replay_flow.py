@@ -4,26 +4,19 @@
 
 from __future__ import annotations
 
-from bag_helpers import accel_cdr, batch_time, float64_cdr
+from bag_helpers import PLAY_ACCEL as ACCEL
+from bag_helpers import PLAY_SPEED as SPEED
+from bag_helpers import batch_time, playback_bag
 import pytest
 
 from bearing_sim_ros.bag.playback import Delivery, Pacer, PlaybackOptions, first_due, schedule
 from bearing_sim_ros.bag.reader import BagReader
-from bearing_sim_ros.bag.writer import BagWriter
-
-ACCEL = '/p/vibration/accel'
-SPEED = '/p/vibration/shaft_speed'
 
 
 @pytest.fixture(scope='module')
 def reader(tmp_path_factory):
     path = tmp_path_factory.mktemp('flow') / 'bag'
-    with BagWriter(path) as bag:
-        bag.add_topic(ACCEL, 'sensor_msgs/msg/PointCloud2')
-        bag.add_topic(SPEED, 'std_msgs/msg/Float64')
-        for k in range(20):
-            bag.write(ACCEL, accel_cdr(k), log_time=batch_time(k))
-            bag.write(SPEED, float64_cdr(k), log_time=batch_time(k) + 5_000_000)
+    playback_bag(path)
     return BagReader(path)
 
 
