@@ -285,53 +285,27 @@ def cmd_simulate(args) -> int:
     """Run the model without DDS, as fast as it goes, into a bag like a live recording."""
     from bearing_sim_ros.bag.errors import BagError
     from bearing_sim_ros.offline import OfflineError, simulate_bag
+    from bearing_sim_ros.signals import stop_on_signals
 
     values = scenario(args.config, args.set, None)
     _new_bag(args.out, '--out')
-    caught = _catch_stop_signals()
+    stop = stop_on_signals()
     try:
         info = simulate_bag(values, args.duration, args.out, progress=Progress('simulate'),
-                            should_stop=lambda: bool(caught))
+                            should_stop=stop.is_set)
     except (OfflineError, BagError, ParameterError) as err:
         raise CliError(str(err)) from None
     finally:
-        _restore_signals()
+        stop.restore()
     if info['interrupted']:
-        name = signal.Signals(caught[0]).name
-        print(f'stopped by {name} after {info["seconds"]:g} s: {args.out} holds '
-              f'{info["batches"]} batches, closed cleanly', file=sys.stderr)
-        return 128 + caught[0]
+        print(f'stopped by {signal.Signals(stop.signum).name} after {info["seconds"]:g} s: '
+              f'{args.out} holds {info["batches"]} batches, closed cleanly', file=sys.stderr)
+        return 128 + stop.signum
     print(f'simulated {info["seconds"]:g} s ({info["samples"]} samples, {info["batches"]} '
           f'batches) in {info["wall_s"]:.2f} s wall ({info["realtime_factor"]:.1f}x real '
           f'time) into {args.out}')
     return 0
 
-
-_SAVED_HANDLERS: dict = {}
-
-
-def _catch_stop_signals() -> list[int]:
-    """Make SIGINT and SIGTERM append to the returned list instead of killing us.
-
-    The work loop asks the list after each step and finishes cleanly (the bag is closed); a
-    second signal raises KeyboardInterrupt, for a user who really wants out.
-    """
-    caught: list[int] = []
-
-    def handler(signum, frame):
-        if caught:
-            raise KeyboardInterrupt
-        caught.append(signum)
-
-    for sig in (signal.SIGINT, signal.SIGTERM):
-        _SAVED_HANDLERS[sig] = signal.signal(sig, handler)
-    return caught
-
-
-def _restore_signals() -> None:
-    for sig, handler in _SAVED_HANDLERS.items():
-        signal.signal(sig, handler)
-    _SAVED_HANDLERS.clear()
 
 
 def cmd_import_cwru(args) -> int:

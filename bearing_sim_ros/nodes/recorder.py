@@ -48,9 +48,10 @@ from ..bag.qos import QosProfile, request_profile
 from ..bag.simstream import TOPIC_TYPES
 from ..bag.writer import BagWriter
 from ..model.params import ParamSpec
+from ..signals import stop_on_signals
 from .bag_common import ListSpec, declare_specs, import_message, qos_from_rclpy, qos_to_rclpy
 from .descriptors import NodeParameterError
-from .runtime import exit_if_help, init_rclpy, stop_on_signals
+from .runtime import exit_if_help, init_rclpy
 
 CONTRACT_TOPICS = {**TOPIC_TYPES, '/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray'}
 """The simulator's topics (docs/DESIGN.md; relative names are in the recorder's namespace)

@@ -53,9 +53,10 @@ from ..bag.playback import (
 from ..bag.qos import replay_profile
 from ..bag.reader import BagReader
 from ..model.params import ParamSpec
+from ..signals import stop_on_signals
 from .bag_common import ListSpec, declare_specs, import_message, qos_to_rclpy
 from .descriptors import NodeParameterError
-from .runtime import exit_if_help, init_rclpy, stop_on_signals
+from .runtime import exit_if_help, init_rclpy
 
 SPECS: tuple[ParamSpec, ...] = (
     ParamSpec('bag', '', 'Bag directory or .mcap file to replay'),

@@ -15,9 +15,7 @@ from __future__ import annotations
 from collections.abc import Callable, Iterable, Sequence
 import inspect
 import re
-import signal
 import sys
-import threading
 import time
 
 import rclpy
@@ -30,6 +28,7 @@ from bearing_sim_ros.nodes.descriptors import (
     params_files,
     warn_files_without_entry,
 )
+from bearing_sim_ros.signals import stop_on_signals
 
 ROS_ARGS_HELP = """\
 ROS arguments (everything from --ros-args on belongs to ROS, up to a lone --):
@@ -119,25 +118,6 @@ def init_rclpy(args=None) -> str | None:
     return None
 
 
-def stop_on_signals() -> threading.Event:
-    """Make SIGINT and SIGTERM set the returned event instead of raising.
-
-    Nodes spin until the event is set and then finish their work (close the bag, let the last
-    messages be acknowledged): a signal never interrupts a write half-way. A second signal
-    raises KeyboardInterrupt as usual, for a user who really wants out.
-    """
-    stop = threading.Event()
-
-    def handler(signum, frame):
-        if stop.is_set():
-            raise KeyboardInterrupt
-        stop.set()
-
-    signal.signal(signal.SIGINT, handler)
-    signal.signal(signal.SIGTERM, handler)
-    return stop
-
-
 def spin_nodes(make_nodes: Callable[[], Sequence[Node]], args=None,
                on_stop: Callable[[Sequence[Node], SingleThreadedExecutor], None] | None = None,
                duration: float | None = None) -> int:
@@ -165,7 +145,6 @@ def spin_nodes(make_nodes: Callable[[], Sequence[Node]], args=None,
     if error:
         print(error, file=sys.stderr)
         return 2
-    previous = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
     stop = stop_on_signals()
     executor = SingleThreadedExecutor()
     nodes: Sequence[Node] = ()
@@ -197,6 +176,5 @@ def spin_nodes(make_nodes: Callable[[], Sequence[Node]], args=None,
             node.destroy_node()
         executor.shutdown(timeout_sec=2.0)
         rclpy.try_shutdown()
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
+        stop.restore()
     return status
