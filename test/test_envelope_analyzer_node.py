@@ -332,8 +332,9 @@ def test_a_misspelt_parameter_is_named_not_silently_ignored(ros):
 
 
 def test_a_params_file_for_another_node_name_is_named(ros, tmp_path):
-    from bearing_sim_ros.nodes.descriptors import params_files, warn_files_without_entry
+    from bearing_sim_ros.nodes.descriptors import warn_files_without_entry
     from bearing_sim_ros.nodes.envelope_analyzer import EnvelopeAnalyzer
+    from bearing_sim_ros.nodes.runtime import params_files
 
     wrong, right = tmp_path / 'wrong.yaml', tmp_path / 'right.yaml'
     wrong.write_text('envelope_analyser:\n  ros__parameters:\n    window_s: 2.0\n')

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 from collections.abc import Callable
 import sys
-import time
 
 from diagnostic_msgs.msg import DiagnosticStatus
 import numpy as np
@@ -20,7 +19,7 @@ from sensor_msgs.msg import PointCloud2
 from std_msgs.msg import Float64
 
 from bearing_sim_ros.bag.layout import ACCEL_FIELDS, SPECTRUM_FIELDS, LayoutError, decode_points
-from bearing_sim_ros.nodes.runtime import exit_if_help, spin_nodes
+from bearing_sim_ros.nodes.runtime import clock_seconds, exit_if_help, spin_nodes
 
 LEVELS = {DiagnosticStatus.OK: 'OK', DiagnosticStatus.WARN: 'WARN',
           DiagnosticStatus.ERROR: 'ERROR', DiagnosticStatus.STALE: 'STALE'}
@@ -38,7 +37,7 @@ class AlarmMonitor(Node):
         self._print = print_fn or (lambda line: print(line, flush=True))
         self._levels: dict[str, bytes] = {}
         self.transitions: list[tuple[float, str, str, str]] = []
-        self._t0 = self._now()
+        self._t0 = clock_seconds(self)
         self.create_subscription(DiagnosticStatus, 'vibration/alarms', self._on_alarm, ALARM_QOS)
         # For a figure at the end: the latest samples, spectrum and shaft speed.
         self.latest_samples = np.zeros((0, 2), np.float32)
@@ -97,16 +96,9 @@ class AlarmMonitor(Node):
         self._print(f'[{elapsed:7.1f} s] {msg.name}: {old} -> {new}  {msg.message}'
                     + (f' ({detail})' if detail else ''))
 
-    def _now(self) -> float:
-        """Return seconds on the node's clock: /clock with use_sim_time, else monotonic."""
-        clock = self.get_clock()
-        if clock.ros_time_is_active:
-            return clock.now().nanoseconds / 1e9
-        return time.monotonic()
-
     def elapsed(self) -> float:
         """Seconds since the monitor started (on /clock: since the first /clock time)."""
-        now = self._now()
+        now = clock_seconds(self)
         if self._t0 == 0.0 and now > 0.0:      # started before the first /clock message
             self._t0 = now
         return now - self._t0

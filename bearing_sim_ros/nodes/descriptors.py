@@ -115,20 +115,6 @@ def warn_unknown_overrides(node: Node) -> list[str]:
     return unknown
 
 
-def params_files(argv) -> list[str]:
-    """Return the ``--params-file FILE`` arguments among the ROS arguments of ``argv``."""
-    files, in_ros = [], False
-    argv = list(argv)
-    for i, arg in enumerate(argv):
-        if arg == '--ros-args':
-            in_ros = True
-        elif in_ros and arg == '--':
-            in_ros = False
-        elif in_ros and arg == '--params-file' and i + 1 < len(argv):
-            files.append(argv[i + 1])
-    return files
-
-
 def warn_files_without_entry(node: Node, files) -> list[str]:
     """Warn about parameter files that hold no entry for ``node`` (ROS skips them silently).
 

@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import math
 import sys
-import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 import numpy as np
@@ -43,7 +42,7 @@ from bearing_sim_ros.nodes.descriptors import (
     warn_unknown_overrides,
 )
 from bearing_sim_ros.nodes.graph import publishers_on
-from bearing_sim_ros.nodes.runtime import exit_if_help, spin_nodes
+from bearing_sim_ros.nodes.runtime import clock_seconds, exit_if_help, spin_nodes
 
 ACCEL_QOS = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE)
 """Reliable and keep-all: a batch is acknowledged only once it is in this node's queue, and it
@@ -79,7 +78,7 @@ class EnvelopeAnalyzer(Node):
 
         self._speed_rad_s: float | None = None
         self._speed_time = 0.0
-        self._last_input = self._now()
+        self._last_input = clock_seconds(self)
         self._statuses = {m: self._mode_status(m, DiagnosticStatus.STALE,
                                                'waiting for vibration/accel') for m in MODES}
         self._input_level = DiagnosticStatus.OK
@@ -119,18 +118,6 @@ class EnvelopeAnalyzer(Node):
             self._report_reset('config', 'window layout changed by a parameter update')
         return SetParametersResult(successful=True)
 
-    def _now(self) -> float:
-        """Return seconds on the node's clock: /clock with use_sim_time, else monotonic.
-
-        The speed's age and the input's staleness are then judged in the time the data lives
-        in: a bag replayed at 4x with its /clock goes stale after 2 s of bag time, not of wall
-        time, and a paused replay is not stale.
-        """
-        clock = self.get_clock()
-        if clock.ros_time_is_active:
-            return clock.now().nanoseconds / 1e9
-        return time.monotonic()
-
     def _hardware_id(self) -> str:
         """Return the device every status is about: the parameter, else the namespace."""
         return self._params['hardware_id'] or self.get_namespace()
@@ -143,11 +130,11 @@ class EnvelopeAnalyzer(Node):
             self.get_logger().warning(f'vibration/shaft_speed: ignoring {w!r} rad/s (need a '
                                       'finite value > 0)', throttle_duration_sec=5.0)
             return
-        self._speed_rad_s, self._speed_time = w, self._now()
+        self._speed_rad_s, self._speed_time = w, clock_seconds(self)
 
     def _shaft(self) -> tuple[float | None, str]:
         """Shaft frequency in Hz and where it came from (topic, parameter, none)."""
-        fresh = self._now() - self._speed_time <= self._params['speed_timeout_s']
+        fresh = clock_seconds(self) - self._speed_time <= self._params['speed_timeout_s']
         if self._speed_rad_s is not None and fresh:
             return self._speed_rad_s / (2 * math.pi), 'vibration/shaft_speed'
         rpm = self._params['speed_fallback_rpm']
@@ -169,7 +156,7 @@ class EnvelopeAnalyzer(Node):
         except ValueError as err:
             self._reject(str(err))
             return
-        self._last_input = self._now()
+        self._last_input = clock_seconds(self)
         self._input_level = DiagnosticStatus.OK
         self._input_message = (f'receiving: {self._analyzer.buffered_samples} samples in the '
                                f'window since the last reset')
@@ -301,7 +288,7 @@ class EnvelopeAnalyzer(Node):
 
     def _on_timer(self) -> None:
         _, self._shared_hint = publishers_on(self, 'vibration/accel')
-        now = self._now()
+        now = clock_seconds(self)
         if self._last_input == 0.0 and now > 0.0:   # started before the first /clock message
             self._last_input = now
         idle = now - self._last_input

@@ -23,11 +23,7 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
-from bearing_sim_ros.nodes.descriptors import (
-    NodeParameterError,
-    params_files,
-    warn_files_without_entry,
-)
+from bearing_sim_ros.nodes.descriptors import NodeParameterError, warn_files_without_entry
 from bearing_sim_ros.signals import stop_on_signals
 
 ROS_ARGS_HELP = """\
@@ -38,22 +34,48 @@ ROS arguments (everything from --ros-args on belongs to ROS, up to a lone --):
   -r __node:=NAME      rename the node; -r from:=to remaps a topic"""
 
 
-def help_requested(argv: Sequence[str]) -> bool:
-    """Whether ``-h`` or ``--help`` is among the program's own (non-ROS) arguments.
+def split_arguments(argv: Sequence[str]) -> tuple[list[str], list[str]]:
+    """Split ``argv`` as rcl does: (the program's own arguments, the ROS arguments).
 
-    As rcl splits them: everything from ``--ros-args`` up to a lone ``--`` (or the end) is ROS's
-    and never read here, so ``--ros-args -p bag:=--help`` or ``--params-file --help`` are not a
-    request for help.
+    Everything from ``--ros-args`` up to a lone ``--`` (or the end) is ROS's; the markers
+    themselves are in neither list.
     """
-    in_ros = False
+    own, ros, in_ros = [], [], False
     for arg in argv:
         if arg == '--ros-args':
             in_ros = True
-        elif in_ros:
-            in_ros = arg != '--'
-        elif arg in ('-h', '--help'):
-            return True
-    return False
+        elif in_ros and arg == '--':
+            in_ros = False
+        else:
+            (ros if in_ros else own).append(arg)
+    return own, ros
+
+
+def help_requested(argv: Sequence[str]) -> bool:
+    """Whether ``-h`` or ``--help`` is among the program's own (non-ROS) arguments.
+
+    ROS arguments are never read here, so ``--ros-args -p bag:=--help`` or ``--params-file
+    --help`` are not a request for help.
+    """
+    return any(arg in ('-h', '--help') for arg in split_arguments(argv)[0])
+
+
+def params_files(argv: Sequence[str]) -> list[str]:
+    """Return the ``--params-file FILE`` arguments among the ROS arguments of ``argv``."""
+    ros = split_arguments(argv)[1]
+    return [ros[i + 1] for i, arg in enumerate(ros[:-1]) if arg == '--params-file']
+
+
+def clock_seconds(node: Node) -> float:
+    """Return seconds on ``node``'s clock: /clock with use_sim_time, else monotonic.
+
+    Ages and timeouts judged on it are in the time the data lives in: a bag replayed at 4x
+    with its /clock goes stale after 2 s of bag time, and a paused replay is not stale.
+    """
+    clock = node.get_clock()
+    if clock.ros_time_is_active:
+        return clock.now().nanoseconds / 1e9
+    return time.monotonic()
 
 
 def _param_lines(params: Iterable, read_only: Callable[[object], bool]) -> list[str]:
