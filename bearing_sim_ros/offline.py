@@ -365,10 +365,6 @@ class _Stream:
         self.pending: list = []                     # batches until the stamps give the rate
 
     def push(self, points: np.ndarray, stamp: int) -> None:
-        from .dsp.config import AnalyzerConfig
-        from .dsp.streaming import StreamingAnalyzer
-        from .model.params import ParameterError
-
         result = self.result
         shaft = self.fixed_shaft_hz if self.fixed_shaft_hz is not None else self.shaft_hz
         if not result.sample_rate:
@@ -381,6 +377,9 @@ class _Stream:
                                    'sample rate in the metadata either')
             result.sample_rate = float(int(round(len(self.pending[0][0]) * 1e9 / dt)))
         if self.analyzer is None:
+            from .dsp.config import AnalyzerConfig
+            from .dsp.streaming import StreamingAnalyzer
+            from .model.params import ParameterError
             try:
                 self.config = AnalyzerConfig.from_params(
                     {**self.bearing, 'sample_rate': int(result.sample_rate)})

@@ -346,7 +346,7 @@ class StreamingAnalyzer:
             raise ValueError(f'samples: expected real numbers, got dtype {x.dtype}')
         # Every field is checked, not only the analysed one: a batch with NaN in accel_x is
         # broken as a whole, whichever axis this analyzer reads.
-        finite = np.isfinite(arr.astype(float))
+        finite = np.isfinite(arr)
         if not np.all(finite):
             if arr.ndim == 2 and arr.shape[1] == 2:
                 names, per_field = ('accel_x', 'accel_y'), np.sum(~finite, axis=0)

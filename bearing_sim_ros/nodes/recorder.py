@@ -111,9 +111,8 @@ class Recorder(Node):
         if not p['output']:
             p['output'] = f'bearing_sim_{datetime.now().strftime("%Y_%m_%d-%H_%M_%S")}'
         for pattern in p['topics']:
-            # A pattern is a topic name, or a prefix of them ending in '/' ('vibration/').
-            problem = name_problem(pattern.rstrip('/') or '/', 'namespace'
-                                   if pattern.strip('/') == '' else 'topic name')
+            # A pattern is a topic name, or a prefix of them ending in '/' ('vibration/', '/').
+            problem = pattern.strip('/') and name_problem(pattern.rstrip('/'), 'topic name')
             if problem:
                 raise NodeParameterError(f'recorder: invalid parameter topics: {pattern!r}: '
                                          f'{problem}')
