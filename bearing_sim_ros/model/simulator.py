@@ -290,7 +290,7 @@ class BearingSimulator:
         if any(SPEC_BY_NAME[k].live and new[k] != self.params[k] for k in changes):
             trial = copy.deepcopy(self)
             trial._configure(new, op)
-            trial._try(SETTLE_SECONDS, new, changes)
+            trial._try(SETTLE_SECONDS, new, ', '.join(changes))
         return new, op
 
     def update(self, changes: Mapping[str, Any]) -> None:
@@ -335,13 +335,15 @@ class BearingSimulator:
         The quasi-static start has no velocity, so shaft and housing rattle for a few ms
         before they settle on their steady orbit; the stream should begin in steady state.
         """
-        self._try(seconds, self.params, self.params)
+        self._try(seconds, self.params, 'these parameters')
 
-    def _try(self, seconds: float, p: Mapping[str, Any], changes: Mapping[str, Any]) -> None:
-        """Run ``seconds`` of model time, output discarded; refuse ``p`` if it blows up."""
+    def _try(self, seconds: float, p: Mapping[str, Any], names: str) -> None:
+        """Run ``seconds`` of model time, output discarded; refuse ``p`` if it blows up.
+
+        ``names`` says in the message what is refused (the changed names, or all).
+        """
         out, _, _ = self._run(int(round(seconds * self.sample_rate)))
         if not _sound(out, self._state):
-            names = ', '.join(changes) if changes is not p else 'these parameters'
             raise ParameterError(
                 'solver.substeps', f'the model diverges within {seconds * 1e3:g} ms with '
                 f'{changed_parameters(p)}: {self.substeps} RK4 steps per sample are too few '
