@@ -155,10 +155,15 @@ def test_recorder_killed_and_restarted_old_bag_recovers_new_bag_clean(ros, proce
     rec1 = start_recorder(processes, bag1)
     assert wait_for_log(processes, rec1, f'recording {NS}/vibration/accel', 60.0), \
         processes.log_of(rec1) + processes.log_of(sim)
-    # Kill once bag1 has chunks on disk (written every chunk_interval = 1 s): >= 15 batches.
+    # Kill once bag1 has >= 15 batches on disk (chunks are written every chunk_interval = 1 s)
+    # beyond what it held when our own subscription was receiving: the recorder subscribes at
+    # its start and, on a loaded host, can match the sim seconds before we do, and the killed
+    # bag's last batch must be one we saw.
+    watch.batches(1)
+    on_disk = sum(scan(f).messages for f in bag1.glob('*.mcap'))
     deadline = time.monotonic() + 60.0
     while time.monotonic() < deadline and sum(
-            scan(f).messages for f in bag1.glob('*.mcap')) < 4 * 15:
+            scan(f).messages for f in bag1.glob('*.mcap')) < on_disk + 4 * 15:
         watch.ros.spin_for(0.2)
     processes.stop(rec1, signal.SIGKILL)
     assert rec1.returncode == -signal.SIGKILL

@@ -191,6 +191,7 @@ def test_a_sim_started_after_the_recorder_is_recorded_from_its_first_batch(ros, 
     from rclpy.duration import Duration
 
     from bearing_sim_ros.nodes.bearing_sim import BearingSimNode
+    probe = ros.node('graph_probe')
     for run in range(5):
         namespace = f'/first/run{run}'
         out = tmp_path / f'run{run}'
@@ -198,6 +199,11 @@ def test_a_sim_started_after_the_recorder_is_recorded_from_its_first_batch(ros, 
             ['-m', 'bearing_sim_ros.nodes.recorder', '--ros-args', '-r', f'__ns:={namespace}',
              '-p', f'output:={out}', '-p', 'sim_timeout:=0.5'], name=f'recorder{run}')
         assert wait_for_log(processes, rec, f'into {out}'), processes.log_of(rec)
+        # "Started first" means discoverable: this process knows the recorder's subscription
+        # (on a loaded host DDS discovery between two processes can take longer than the
+        # sim's first 0.1 s batch; a publisher created after it matches at once).
+        assert ros.spin_until(lambda ns=namespace: probe.count_subscribers(
+            f'{ns}/vibration/accel') >= 1, 30), processes.log_of(rec)
         sim = ros.add(BearingSimNode(context=ros.context, namespace=namespace))
         try:
             assert ros.spin_until(lambda sim=sim: sim.batches >= 10, 60)
