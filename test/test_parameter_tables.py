@@ -23,7 +23,7 @@ def test_every_parameter_of_every_node_is_in_it():
 
 def test_a_row_says_default_range_and_whether_live():
     text = tables.reference()
-    assert ('| `radial_load` | `450` | float in [10, 4000] N | yes | Radial load on the shaft, '
+    assert ('| `radial_load` | `450.0` | float in [10, 4000] N | yes | Radial load on the shaft, '
             "acting towards 6 o'clock (-y) |") in text
     assert '| `sample_rate` | `12000` | int in [1000, 200000] Hz | no |' in text
     assert '| `topics` | `[vibration/, /diagnostics]` | list of strings | no |' in text

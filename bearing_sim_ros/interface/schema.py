@@ -69,6 +69,28 @@ class ParamSpec:
         unit = f' {self.unit}' if self.unit else ''
         return f'{self.kind.__name__} in {lo}{low}, {high}]{unit}'
 
+    def default_text(self) -> str:
+        """Return the default as a user writes it (``--help``, docs/PARAMETERS.md).
+
+        A float keeps a decimal point (``450.0``, not ``450``): ``-p radial_load:=450`` would
+        be an integer to ROS. Booleans are YAML's ``true``/``false``, lists ``[a, b]``, the
+        empty string ``''``.
+
+        >>> ParamSpec('radial_load', 450.0, '').default_text()
+        '450.0'
+        >>> ParamSpec('topics', ['vibration/', '/diagnostics'], '').default_text()
+        '[vibration/, /diagnostics]'
+        """
+        value = self.default
+        if isinstance(value, bool):
+            return str(value).lower()
+        if isinstance(value, float):
+            text = f'{value:g}'
+            return text if any(c in text for c in '.en') else text + '.0'
+        if isinstance(value, (list, tuple)):
+            return '[' + ', '.join(str(v) for v in value) + ']'
+        return repr(value) if value == '' else str(value)
+
     def coerce(self, value: Any) -> Any:
         """Return ``value`` as this parameter's type, or raise :class:`ParameterError`."""
         kind = self.kind

@@ -22,17 +22,6 @@ from .schema import ParamSpec
 REFERENCE = Path(__file__).resolve().parents[2] / 'docs' / 'PARAMETERS.md'
 
 
-def _default_text(spec: ParamSpec) -> str:
-    value = spec.default
-    if isinstance(value, bool):
-        return str(value).lower()
-    if isinstance(value, float):
-        return f'{value:g}'
-    if isinstance(value, (list, tuple)):
-        return '[' + ', '.join(value) + ']'
-    return repr(value) if value == '' else str(value)
-
-
 def _cell(text: str) -> str:
     return text.replace('|', '\\|').replace('\n', ' ')
 
@@ -41,7 +30,7 @@ def markdown_table(specs: Iterable[ParamSpec], changeable: Callable[[ParamSpec],
     """One Markdown table: name, default, allowed range (unit), live or read-only, meaning."""
     rows = ['| parameter | default | allowed | live | description |', '|---|---|---|---|---|']
     for spec in specs:
-        rows.append(f'| `{spec.name}` | `{_cell(_default_text(spec))}` | '
+        rows.append(f'| `{spec.name}` | `{_cell(spec.default_text())}` | '
                     f'{_cell(spec.range_text())} | {"yes" if changeable(spec) else "no"} | '
                     f'{_cell(spec.description)} |')
     return '\n'.join(rows) + '\n'

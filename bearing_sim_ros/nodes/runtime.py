@@ -92,18 +92,14 @@ def clock_seconds(node: Node) -> float:
 
 
 def _param_lines(params: Iterable, read_only: Callable[[object], bool]) -> list[str]:
-    """One line per parameter schema entry (``ParamSpec``): name, default, range."""
-    def text(value) -> str:
-        if isinstance(value, bool):
-            return str(value).lower()
-        if isinstance(value, float):   # 1.0, not 1: -p time_scale:=1 would be an integer
-            value = f'{value:g}'
-            return value if any(c in value for c in '.en') else value + '.0'
-        return str(value)
+    """One line per parameter schema entry (``ParamSpec``): name, default, range.
 
+    The default is :meth:`~bearing_sim_ros.interface.schema.ParamSpec.default_text`, as in
+    docs/PARAMETERS.md.
+    """
     params = list(params)
     width = max(len(s.name) for s in params)
-    return [f'  {s.name:<{width}}  {text(s.default):<15}  {s.range_text()}'
+    return [f'  {s.name:<{width}}  {s.default_text():<15}  {s.range_text()}'
             + (' (read-only)' if read_only(s) else '') for s in params]
 
 
