@@ -50,8 +50,8 @@ def _sections() -> list[tuple[str, str, Iterable[ParamSpec], Callable[[ParamSpec
         ('envelope_analyzer', 'The analyzer node (and `bearing-sim analyze --config/--set`); '
          'every parameter may change while it runs.', analyzer.SCHEMA.specs,
          lambda spec: True),
-        ('recorder', 'The recorder node; all read-only.', recorder.SPECS, never),
-        ('replay', 'The replay node; all read-only.', replay.SPECS, never),
+        ('recorder', 'The recorder node; all read-only.', recorder.SCHEMA.specs, never),
+        ('replay', 'The replay node; all read-only.', replay.SCHEMA.specs, never),
     ]
 
 

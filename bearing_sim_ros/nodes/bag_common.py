@@ -4,7 +4,6 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterable
 import importlib
 from typing import Any
 
@@ -24,7 +23,7 @@ from rclpy.qos import (
 from ..bag import qos as bagqos
 from ..bag.msgdefs import split_type
 from ..bag.qos import INFINITE_NS
-from ..interface.schema import ListSpec, ParamSpec
+from ..interface.schema import ListSpec, ParameterError, Schema
 from .descriptors import NodeParameterError, declare, warn_unknown_overrides
 
 
@@ -109,17 +108,22 @@ def declare_string_list(node: Node, spec: ListSpec) -> list[str]:
     return string_array(node, spec.name)
 
 
-def declare_specs(node: Node, specs: Iterable[ParamSpec]) -> dict[str, Any]:
-    """Declare every parameter of ``specs`` read-only; name -> value, checked.
+def declare_schema(node: Node, schema: Schema) -> dict[str, Any]:
+    """Declare every parameter of ``schema`` read-only; name -> value, checked.
 
     Integers are taken for doubles (``-p rate:=10``); a value out of range, of another type or
-    not a list of strings raises :class:`~.descriptors.NodeParameterError`, one line naming the
-    parameter and its allowed range. Entries for parameters the node does not have are named
-    in one warning.
+    not a list of strings, or values that break one of the schema's cross-parameter checks
+    (e.g. an empty ``bag``), raise :class:`~.descriptors.NodeParameterError`, one line naming
+    the parameter and its allowed range. Entries for parameters the node does not have are
+    named in one warning (before the checks run).
     """
     values = {}
-    for spec in specs:
+    for spec in schema:
         values[spec.name] = (declare_string_list(node, spec) if isinstance(spec, ListSpec)
                              else declare(node, spec, read_only=True))
     warn_unknown_overrides(node)
+    try:
+        schema.validate(values)
+    except ParameterError as err:
+        raise NodeParameterError(f'{node.get_name()}: invalid parameter {err}') from None
     return values

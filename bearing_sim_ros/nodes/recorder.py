@@ -28,12 +28,14 @@ Run::
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from datetime import datetime
 from functools import partial
 import os
 import sys
 import time
+from typing import Any
 
 from rcl_interfaces.msg import ParameterEvent
 import rclpy
@@ -51,10 +53,9 @@ from ..bag.names import name_problem
 from ..bag.qos import QosProfile, request_profile
 from ..bag.writer import BagWriter
 from ..interface.messages import SIM_TOPIC_TYPES
-from ..interface.schema import ListSpec, ParamSpec
+from ..interface.schema import ListSpec, ParameterError, ParamSpec, Schema
 from ..signals import StopRequest
-from .bag_common import declare_specs, import_message, qos_from_rclpy, qos_to_rclpy
-from .descriptors import NodeParameterError
+from .bag_common import declare_schema, import_message, qos_from_rclpy, qos_to_rclpy
 from .runtime import run_node, sim_time_ns
 
 CONTRACT_TOPICS = {**SIM_TOPIC_TYPES, '/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray'}
@@ -86,6 +87,22 @@ SPECS: tuple[ParamSpec, ...] = (
 """The recorder's parameters (all read-only)."""
 
 
+def _check_names(p: Mapping[str, Any]) -> None:
+    """Refuse an empty simulator node name and topic patterns ROS would not accept."""
+    if not p['sim_node']:
+        raise ParameterError('sim_node', 'empty; give the name of the simulator node, e.g. '
+                                         '-p sim_node:=bearing_sim')
+    for pattern in p['topics']:
+        # A pattern is a topic name, or a prefix of them ending in '/' ('vibration/', '/').
+        problem = pattern.strip('/') and name_problem(pattern.rstrip('/'), 'topic name')
+        if problem:
+            raise ParameterError('topics', f'{pattern!r}: {problem}')
+
+
+SCHEMA = Schema('recorder', SPECS, checks=(_check_names,))
+"""The ``recorder`` node's parameters and their checks."""
+
+
 def _dds_time(info: dict) -> int:
     """When DDS received the message (ns, system clock); now if the RMW does not say."""
     return info.get('received_timestamp') or time.time_ns()
@@ -113,18 +130,9 @@ class Recorder(Node):
 
     def __init__(self, **kwargs):
         super().__init__('recorder', **kwargs)
-        p = declare_specs(self, SPECS)
-        if not p['sim_node']:
-            raise NodeParameterError('recorder: invalid parameter sim_node: empty; give the '
-                                     'name of the simulator node, e.g. -p sim_node:=bearing_sim')
+        p = declare_schema(self, SCHEMA)
         if not p['output']:
             p['output'] = f'bearing_sim_{datetime.now().strftime("%Y_%m_%d-%H_%M_%S")}'
-        for pattern in p['topics']:
-            # A pattern is a topic name, or a prefix of them ending in '/' ('vibration/', '/').
-            problem = pattern.strip('/') and name_problem(pattern.rstrip('/'), 'topic name')
-            if problem:
-                raise NodeParameterError(f'recorder: invalid parameter topics: {pattern!r}: '
-                                         f'{problem}')
         self.topic_patterns = [_absolute(t, self.get_namespace()) for t in p['topics']]
         self.discovery_period = p['discovery_period']
         self.qos_depth = p['qos_depth']
@@ -461,7 +469,7 @@ def main(args=None) -> int:
 
     Exit status 1 if the bag could not be written, 2 for a bad parameter or ROS argument.
     """
-    return run_node('recorder', __doc__, Recorder, args, params=SPECS,
+    return run_node('recorder', __doc__, Recorder, args, params=SCHEMA,
                     read_only=lambda spec: True, run=_record, on_stop=_close,
                     failures={(BagWriteError, ValueError): 1})
 

@@ -32,12 +32,14 @@ Run::
 from __future__ import annotations
 
 import atexit
+from collections.abc import Mapping
 from functools import partial
 import math
 import os
 import sys
 import tempfile
 import time
+from typing import Any
 
 from rclpy.duration import Duration
 from rclpy.event_handler import PublisherEventCallbacks
@@ -60,9 +62,9 @@ from ..bag.playback import (
 )
 from ..bag.qos import replay_profile
 from ..bag.reader import BagReader
-from ..interface.schema import ListSpec, ParamSpec
+from ..interface.schema import ListSpec, ParameterError, ParamSpec, Schema
 from ..signals import StopRequest
-from .bag_common import declare_specs, import_message, qos_to_rclpy
+from .bag_common import declare_schema, import_message, qos_to_rclpy
 from .descriptors import NodeParameterError
 from .runtime import run_node
 
@@ -93,6 +95,17 @@ SPECS: tuple[ParamSpec, ...] = (
     ListSpec('remap', [], 'Remappings /recorded/topic:=/new/topic'),
 )
 """The replay node's parameters (all read-only)."""
+
+
+def _check_bag(p: Mapping[str, Any]) -> None:
+    """Refuse an empty bag name (the bag's own problems are the reader's to say)."""
+    if not p['bag']:
+        raise ParameterError('bag', 'empty; give the bag directory or .mcap file, e.g. '
+                                    '--ros-args -p bag:=run1')
+
+
+SCHEMA = Schema('replay', SPECS, checks=(_check_bag,))
+"""The ``replay`` node's parameters and their checks."""
 
 
 CLOCK_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
@@ -143,10 +156,7 @@ class Replay(Node):
 
     def __init__(self, **kwargs):
         super().__init__('replay', **kwargs)
-        p = declare_specs(self, SPECS)
-        if not p['bag']:
-            raise NodeParameterError('replay: invalid parameter bag: empty; give the bag '
-                                     'directory or .mcap file, e.g. --ros-args -p bag:=run1')
+        p = declare_schema(self, SCHEMA)
         self.loop = p['loop']
         self.wait_for_subscribers = p['wait_for_subscribers']
         self.ack_timeout = p['ack_timeout']
@@ -367,7 +377,7 @@ def _replay(node: Replay, executor: SingleThreadedExecutor, stop: StopRequest) -
 
 def main(args=None) -> int:
     """Replay until the bag ends (or SIGINT/SIGTERM); see the module docstring for the status."""
-    return run_node('replay', __doc__, Replay, args, params=SPECS, read_only=lambda spec: True,
+    return run_node('replay', __doc__, Replay, args, params=SCHEMA, read_only=lambda spec: True,
                     run=_replay, failures={(BagError, ValueError): 2},
                     before_init=prompt_acknowledgements)
 
