@@ -9,7 +9,8 @@ node's namespace, and ``/diagnostics``) as raw CDR bytes, and writes them with
 ``/diagnostics``) that ``topics`` selects are subscribed at the start, reliable and volatile:
 DDS matches a simulator started later before its first batch, so the bag holds the stream from
 batch 0. Other topics are found by periodic discovery (``discovery_period``); a publisher whose
-QoS or type the start-up subscription does not match gets a subscription that does. The
+QoS or type the start-up subscription does not match gets a subscription that does (which
+topics and when: :mod:`bearing_sim_ros.bag.topics`; this node makes the ROS calls). The
 ``bearing_sim`` node's parameters are read once it is available and stored as MCAP metadata (see
 :mod:`bearing_sim_ros.runinfo`); live changes are appended as they happen, and a sim
 restarted under the same name is read and stored again.
@@ -29,7 +30,6 @@ Run::
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, field
 from datetime import datetime
 from functools import partial
 import os
@@ -49,8 +49,8 @@ from rclpy.subscription import Subscription
 
 from .. import runinfo
 from ..bag.errors import BagWriteError
-from ..bag.names import name_problem
-from ..bag.qos import QosProfile, request_profile
+from ..bag.qos import QosProfile
+from ..bag.topics import Ignore, RecordedTopics, TopicSelection, absolute_name, pattern_problem
 from ..bag.writer import BagWriter
 from ..interface.messages import SIM_TOPIC_TYPES
 from ..interface.schema import ListSpec, ParameterError, ParamSpec, Schema
@@ -93,8 +93,7 @@ def _check_names(p: Mapping[str, Any]) -> None:
         raise ParameterError('sim_node', 'empty; give the name of the simulator node, e.g. '
                                          '-p sim_node:=bearing_sim')
     for pattern in p['topics']:
-        # A pattern is a topic name, or a prefix of them ending in '/' ('vibration/', '/').
-        problem = pattern.strip('/') and name_problem(pattern.rstrip('/'), 'topic name')
+        problem = pattern_problem(pattern)
         if problem:
             raise ParameterError('topics', f'{pattern!r}: {problem}')
 
@@ -108,23 +107,6 @@ def _dds_time(info: dict) -> int:
     return info.get('received_timestamp') or time.time_ns()
 
 
-@dataclass
-class _Stream:
-    """One recorded topic: its subscription and whether the bag has its channel yet."""
-
-    subscription: Subscription
-    type: str
-    request: QosProfile
-    in_bag: bool = False
-    pending: list[tuple[bytes, dict]] = field(default_factory=list)
-
-
-def _absolute(pattern: str, namespace: str) -> str:
-    if pattern.startswith('/'):
-        return pattern
-    return namespace.rstrip('/') + '/' + pattern
-
-
 class Recorder(Node):
     """The recorder node; see the module docstring."""
 
@@ -133,15 +115,14 @@ class Recorder(Node):
         p = declare_schema(self, SCHEMA)
         if not p['output']:
             p['output'] = f'bearing_sim_{datetime.now().strftime("%Y_%m_%d-%H_%M_%S")}'
-        self.topic_patterns = [_absolute(t, self.get_namespace()) for t in p['topics']]
+        self.topics = RecordedTopics(TopicSelection(p['topics'], self.get_namespace()),
+                                     p['qos_depth'])
         self.discovery_period = p['discovery_period']
-        self.qos_depth = p['qos_depth']
         self.sim_timeout = p['sim_timeout']
         self.failed: str | None = None
         self.received = 0
-        self._streams: dict[str, _Stream] = {}
+        self._subscription_of: dict[str, Subscription] = {}
         self._before_clock: list[tuple[str, bytes, dict]] = []
-        self._ignored: set[str] = set()
         self.bag = BagWriter(p['output'], compression=p['compression'],
                              chunk_size=p['chunk_size'], chunk_interval=p['chunk_interval'],
                              max_file_size=p['max_bag_size'],
@@ -150,11 +131,11 @@ class Recorder(Node):
         self.bag.open()
         self.bag.add_metadata(runinfo.RUN, runinfo.run_record(
             'recorder', recorder=self.get_fully_qualified_name(),
-            namespace=self.get_namespace(), topics=self.topic_patterns,
+            namespace=self.get_namespace(), topics=list(self.topics.selection.patterns),
             ros_distro=os.environ.get('ROS_DISTRO', 'jazzy'),
             rmw_implementation=rclpy.get_rmw_implementation_identifier(),
             ros_domain_id=os.environ.get('ROS_DOMAIN_ID', '0')))
-        self.sim_name = _absolute(p['sim_node'], self.get_namespace())
+        self.sim_name = absolute_name(p['sim_node'], self.get_namespace())
         self._sim = AsyncParameterClient(self, self.sim_name)
         self._sim_state = 'waiting'
         self._sim_since = time.monotonic()
@@ -164,29 +145,16 @@ class Recorder(Node):
         self.create_timer(self.discovery_period, self._discover)
         self.create_timer(0.1, self._flush)
         self._subscribe_contract()
-        self.get_logger().info(f'recording {", ".join(self.topic_patterns)} into '
+        self.get_logger().info(f'recording {", ".join(self.topics.selection.patterns)} into '
                                f'{self.bag.path}')
         self._discover()
 
-    # -- topics -----------------------------------------------------------------------------
-
-    def _selected(self, topic: str) -> bool:
-        for pattern in self.topic_patterns:
-            if pattern.endswith('/'):
-                rest = topic[len(pattern):]
-                if topic.startswith(pattern) and '/_' not in '/' + rest:
-                    return True
-            elif topic == pattern:
-                return True
-        return False
+    # -- topics (which ones and when: bag.topics.RecordedTopics; here the ROS calls) --------
 
     def _subscribe_contract(self) -> None:
         """Subscribe to the selected contract topics before any publisher exists."""
-        request = QosProfile(history=1, depth=self.qos_depth, reliability=1, durability=2)
-        for relative, type_name in CONTRACT_TOPICS.items():
-            name = _absolute(relative, self.get_namespace())
-            if self._selected(name):
-                self._subscribe(name, type_name, request)
+        for name, type_name, request in self.topics.start(CONTRACT_TOPICS):
+            self._subscribe(name, type_name, request)
 
     def _subscribe(self, name: str, type_name: str, request: QosProfile) -> bool:
         """(Re)create the subscription of ``name``; False if its type is not installed."""
@@ -195,54 +163,41 @@ class Recorder(Node):
         except (ImportError, ValueError) as err:
             self._ignore(name, f'its type {type_name} is not installed ({err})')
             return False
-        old = self._streams.pop(name, None)
+        old = self._subscription_of.pop(name, None)
         if old is not None:
-            self.destroy_subscription(old.subscription)
+            self.destroy_subscription(old)
         events = SubscriptionEventCallbacks(matched=partial(self._on_matched, name))
-        subscription = self.create_subscription(
+        self._subscription_of[name] = self.create_subscription(
             msg_type, name, partial(self._on_message, name), qos_to_rclpy(request), raw=True,
             event_callbacks=events)
-        self._streams[name] = _Stream(subscription, type_name, request,
-                                      in_bag=old is not None and old.in_bag,
-                                      pending=[] if old is None else old.pending)
+        self.topics.subscribed(name, type_name, request)
         return True
 
     def _discover(self) -> None:
         self._query_sim()
         for name, types in self.get_topic_names_and_types():
-            if name in self._ignored or not self._selected(name):
-                continue
-            stream = self._streams.get(name)
-            if stream is not None and stream.in_bag:
-                continue
-            self._discover_topic(name, types)
+            if self.topics.wants(name):
+                self._discover_topic(name, types)
 
     def _discover_topic(self, name: str, types: list[str] | None = None) -> None:
         """Look at the publishers of ``name``: subscribe as they offer, add it to the bag."""
         publishers = self.get_publishers_info_by_topic(name)
-        if not publishers:
-            return
         if types is None:
             types = sorted({info.topic_type for info in publishers})
-        if len(types) != 1:
-            self._ignore(name, f'it has several types ({", ".join(types)})')
-            return
         offered = [qos_from_rclpy(info.qos_profile) for info in publishers]
-        request = request_profile(offered, self.qos_depth)
-        stream = self._streams.get(name)
-        if stream is None or stream.type != types[0] or (
-                (stream.request.reliable, stream.request.transient_local)
-                != (request.reliable, request.transient_local)):
-            if stream is not None and stream.in_bag:
-                return  # recorded already with that type and QoS; later changes are not
-            if not self._subscribe(name, types[0], request):
+        decision = self.topics.offer(name, types, offered)
+        if isinstance(decision, Ignore):
+            self._ignore(name, decision.reason)
+        elif decision is not None:
+            if decision.resubscribe and not self._subscribe(name, decision.type,
+                                                            decision.request):
                 return
-        self._add_to_bag(name, types[0], publishers, offered)
+            self._add_to_bag(name, decision.type, publishers, offered)
 
     def _add_to_bag(self, name: str, type_name: str, publishers, offered) -> None:
         """Give ``name`` its channel (with the offered QoS) and write what was kept for it."""
-        stream = self._streams[name]
-        if stream.in_bag:
+        state = self.topics.get(name)
+        if state is None or state.in_bag:
             return
         digest = publishers[0].topic_type_hash
         try:
@@ -252,31 +207,27 @@ class Recorder(Node):
         except BagWriteError as err:
             self._fail(err)
             return
-        stream.in_bag = True
+        pending = self.topics.recorded(name)
         self.get_logger().info(
             f'recording {name} [{type_name}] from {len(publishers)} publisher(s), '
-            f'{"reliable" if stream.request.reliable else "best effort"}')
-        pending, stream.pending = stream.pending, []
+            f'{"reliable" if state.request.reliable else "best effort"}')
         for data, info in pending:
             self._write(name, data, info)
 
     def _on_matched(self, name: str, status) -> None:
-        if status.current_count_change > 0 and name in self._streams \
-                and not self._streams[name].in_bag:
+        if status.current_count_change > 0 and self.topics.waiting(name):
             self._discover_topic(name)
 
     def _ignore(self, name: str, reason: str) -> None:
-        self._ignored.add(name)
-        stream = self._streams.get(name)
-        if stream is not None and not stream.in_bag:
-            self.destroy_subscription(self._streams.pop(name).subscription)
+        if self.topics.ignore(name):
+            self.destroy_subscription(self._subscription_of.pop(name))
         self.get_logger().warning(f'not recording {name}: {reason}')
 
     def _on_message(self, topic: str, data: bytes, info: dict) -> None:
         if self.failed:
             return
-        stream = self._streams.get(topic)
-        if stream is None:
+        state = self.topics.get(topic)
+        if state is None:
             return  # a subscription replaced a moment ago
         if 'log_time' not in info:
             info = {**info, 'log_time': self._receive_time(info)}
@@ -285,9 +236,9 @@ class Recorder(Node):
             return
         if self._before_clock:
             self._write_before_clock(info['log_time'])
-        if not stream.in_bag:
+        if not state.in_bag:
             # Faster than the graph: keep it until the publisher's QoS is known.
-            stream.pending.append((data, info))
+            self.topics.hold(topic, (data, info))
             self._discover_topic(topic)
             return
         self._write(topic, data, info)
