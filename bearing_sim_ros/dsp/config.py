@@ -16,7 +16,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from bearing_sim_ros.interface.schema import ParameterError, ParamSpec, Schema
+from bearing_sim_ros.interface.schema import Derived, FieldMap, ParameterError, ParamSpec, Schema
 from bearing_sim_ros.model.geometry import BearingGeometry
 from bearing_sim_ros.model.params import SPEC_BY_NAME, check_geometry
 
@@ -232,35 +232,14 @@ class AnalyzerConfig:
     def from_params(cls, values: Mapping[str, Any] | None = None) -> AnalyzerConfig:
         """Validate parameters (defaults for the missing ones) and build the config.
 
+        The fields are filled by :data:`CONFIG_FIELDS` (which parameter lands on which field).
+
         Raises
         ------
         ParameterError
             Naming the bad parameter and its allowed range.
         """
-        p = validate(values or {})
-        return cls(
-            sample_rate=p['sample_rate'], window_s=p['window_s'], hop_s=p['hop_s'],
-            channel=p['channel'], band_mode=p['band.mode'],
-            band=(p['band.low_hz'], p['band.high_hz']),
-            band_max_fraction=p['band.max_fraction'],
-            kurtogram_max_level=p['kurtogram.max_level'],
-            kurtogram_min_bandwidth_hz=p['kurtogram.min_bandwidth_hz'],
-            prewhiten=p['prewhiten'],
-            detector=DetectorConfig(
-                harmonics=p['detect.harmonics'], min_harmonics=p['detect.min_harmonics'],
-                tolerance=p['detect.tolerance'], warn_db=p['detect.warn_db'],
-                error_db=p['detect.error_db'],
-                floor_halfwidth_hz=p['detect.floor_halfwidth_hz'],
-                inner_sidebands=p['detect.inner_sidebands'],
-                sideband_db=p['detect.sideband_db']),
-            raise_after=p['alarm.raise_after'], clear_after=p['alarm.clear_after'],
-            spectrum_max_hz=p['spectrum.max_hz'], geometry=geometry_from_params(p),
-            ball=BallConfig(average_s=p['ball.average_s'], slip_max=p['ball.slip_max'],
-                            warn_db=p['ball.warn_db'], harmonic_db=p['ball.harmonic_db']),
-            race_average=RaceAverageConfig(enabled=p['race_average.enabled'],
-                                           false_alarm=p['race_average.false_alarm']),
-            zone_boundaries=zone_boundaries(p['level.machine_group'], p['level.foundation'],
-                                            *(p[k] for k in _ZONE_KEYS)))
+        return CONFIG_FIELDS.build(validate(values or {}))
 
     @property
     def window_samples(self) -> int:
@@ -271,3 +250,25 @@ class AnalyzerConfig:
     def hop_samples(self) -> int:
         """Hop in samples (>= 1)."""
         return max(1, int(round(self.hop_s * self.sample_rate)))
+
+
+CONFIG_FIELDS: FieldMap[AnalyzerConfig] = FieldMap(AnalyzerConfig, fields={
+    'band_mode': 'band.mode',
+    'band': ('band.low_hz', 'band.high_hz'),
+    'band_max_fraction': 'band.max_fraction',
+    'kurtogram_max_level': 'kurtogram.max_level',
+    'kurtogram_min_bandwidth_hz': 'kurtogram.min_bandwidth_hz',
+    'detector': FieldMap(DetectorConfig, 'detect.'),
+    'raise_after': 'alarm.raise_after',
+    'clear_after': 'alarm.clear_after',
+    'spectrum_max_hz': 'spectrum.max_hz',
+    'geometry': Derived(BEARING_KEYS,
+                        lambda *values: geometry_from_params(dict(zip(BEARING_KEYS, values,
+                                                                      strict=True)))),
+    'ball': FieldMap(BallConfig, 'ball.'),
+    'race_average': FieldMap(RaceAverageConfig, 'race_average.'),
+    'zone_boundaries': Derived(('level.machine_group', 'level.foundation', *_ZONE_KEYS),
+                               zone_boundaries),
+})
+"""Where each :class:`AnalyzerConfig` field comes from (:data:`ANALYZER_SPECS` names; the
+other fields take the parameter of their own name)."""

@@ -9,16 +9,19 @@ ROS 2 parameter files (``--params-file`` layout, :func:`load_param_file`), so th
 the ``bearing-sim`` CLI and the ROS nodes answer the same value the same way, with one line
 naming the parameter and its allowed range. The tables themselves live with what they
 configure: the simulator's in :mod:`bearing_sim_ros.model.params`, the analyzer's in
-:mod:`bearing_sim_ros.dsp.config`, the recorder's and replay's in their nodes.
+:mod:`bearing_sim_ros.dsp.config`, the recorder's and replay's in their nodes. A
+:class:`FieldMap` fills a (nested) settings dataclass from a validated parameter set, so the
+names of a table and the fields of what it configures are tied in one place.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Iterator, Mapping
+import dataclasses
 from dataclasses import dataclass
 import fnmatch
 import math
-from typing import Any
+from typing import Any, Generic, TypeVar, Union
 
 
 class ParameterError(ValueError):
@@ -217,6 +220,110 @@ class Schema:
         """Read a parameter file for this schema (see :func:`load_param_file`)."""
         return load_param_file(path, self.node if node is None else node, self.by_name,
                                self.validate, flat_ok)
+
+
+T = TypeVar('T')
+
+
+@dataclass(frozen=True)
+class Derived:
+    """A dataclass field computed from parameters: ``build(*values of params, in order)``.
+
+    For a field that is no single parameter's value, e.g. a geometry object from four
+    ``bearing.*`` parameters, or zone boundaries looked up in a table.
+    """
+
+    params: tuple[str, ...]
+    build: Callable[..., Any]
+
+
+Binding = Union[str, tuple[str, ...], 'FieldMap[Any]', Derived]
+"""Where a dataclass field's value comes from: a parameter name, a tuple of names (the field
+is the tuple of their values), a nested :class:`FieldMap`, or a :class:`Derived`."""
+
+
+class FieldMap(Generic[T]):
+    """How a validated parameter set fills a (nested) dataclass.
+
+    Every field of ``cls`` takes the parameter ``prefix + <field name>`` unless ``fields``
+    binds it otherwise (:data:`Binding`), so a nested settings object whose fields are named as
+    its parameters' last part needs only its prefix: ``FieldMap(DetectorConfig, 'detect.')``
+    fills ``harmonics`` from ``detect.harmonics``. Every field is bound, by construction;
+    :attr:`parameters` lists what the map reads, for a test that no parameter is left out.
+
+    Parameters
+    ----------
+    cls : dataclass type
+        What :meth:`build` returns.
+    prefix : str
+        Prepended to a field's name to give its parameter when ``fields`` does not bind it.
+    fields : mapping, optional
+        Field name -> :data:`Binding`, for the fields not named as their parameter.
+
+    Raises
+    ------
+    TypeError
+        If ``cls`` is not a dataclass; ``ValueError`` if ``fields`` names a field it lacks.
+
+    >>> from dataclasses import dataclass
+    >>> @dataclass
+    ... class Band:
+    ...     mode: str
+    ...     edges: tuple[float, float]
+    >>> band = FieldMap(Band, 'band.', {'edges': ('band.low_hz', 'band.high_hz')})
+    >>> band.build({'band.mode': 'fixed', 'band.low_hz': 2e3, 'band.high_hz': 5e3})
+    Band(mode='fixed', edges=(2000.0, 5000.0))
+    >>> band.parameters
+    ('band.mode', 'band.low_hz', 'band.high_hz')
+    """
+
+    def __init__(self, cls: type[T], prefix: str = '',
+                 fields: Mapping[str, Binding] | None = None):
+        if not dataclasses.is_dataclass(cls):
+            raise TypeError(f'{cls!r} is not a dataclass')
+        names = [f.name for f in dataclasses.fields(cls) if f.init]
+        given = dict(fields or {})
+        unknown = sorted(set(given) - set(names))
+        if unknown:
+            raise ValueError(f'{cls.__name__} has no field {", ".join(unknown)}')
+        self.cls = cls
+        self.bindings: dict[str, Binding] = {name: given.get(name, prefix + name)
+                                             for name in names}
+
+    @property
+    def parameters(self) -> tuple[str, ...]:
+        """Every parameter the map reads, in field order (nested maps' included)."""
+        out: list[str] = []
+        for binding in self.bindings.values():
+            if isinstance(binding, str):
+                out.append(binding)
+            elif isinstance(binding, tuple):
+                out.extend(binding)
+            elif isinstance(binding, FieldMap):
+                out.extend(binding.parameters)
+            else:
+                out.extend(binding.params)
+        return tuple(out)
+
+    def build(self, values: Mapping[str, Any]) -> T:
+        """Return ``cls`` filled from ``values`` (validated, e.g. by :meth:`Schema.validate`).
+
+        Raises
+        ------
+        KeyError
+            If ``values`` lacks a parameter the map reads.
+        """
+        kwargs: dict[str, Any] = {}
+        for name, binding in self.bindings.items():
+            if isinstance(binding, str):
+                kwargs[name] = values[binding]
+            elif isinstance(binding, tuple):
+                kwargs[name] = tuple(values[p] for p in binding)
+            elif isinstance(binding, FieldMap):
+                kwargs[name] = binding.build(values)
+            else:
+                kwargs[name] = binding.build(*(values[p] for p in binding.params))
+        return self.cls(**kwargs)
 
 
 def node_key_matches(key: str, node: str) -> bool:
