@@ -31,6 +31,8 @@ setup(
     entry_points={
         'console_scripts': [
             'bearing_sim = bearing_sim_ros.nodes.bearing_sim:main',
+            'bearing_fleet = bearing_sim_ros.nodes.bearing_fleet:main',
+            'analyzer_fleet = bearing_sim_ros.nodes.analyzer_fleet:main',
             'recorder = bearing_sim_ros.nodes.recorder:main',
             'replay = bearing_sim_ros.nodes.replay:main',
             'envelope_analyzer = bearing_sim_ros.nodes.envelope_analyzer:main',

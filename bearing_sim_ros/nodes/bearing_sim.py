@@ -15,7 +15,6 @@ take effect at the next batch. Pacing, stamps and QoS are described in docs/NODE
 
 from __future__ import annotations
 
-import collections
 import sys
 import threading
 import time
@@ -53,6 +52,7 @@ from bearing_sim_ros.nodes.descriptors import (
 from bearing_sim_ros.nodes.graph import publishers_on
 from bearing_sim_ros.nodes.runtime import run_node
 from bearing_sim_ros.nodes.stream_qos import create_stream_publisher
+from bearing_sim_ros.pacing import StreamPacer
 from bearing_sim_ros.simstream import next_batch, truth_name
 
 STREAM_QOS = QoSProfile(depth=STREAM_DEPTH, reliability=ReliabilityPolicy.RELIABLE)
@@ -69,7 +69,7 @@ def read_only(spec) -> bool:
 class BearingSimNode(Node):
     """Steps :class:`~bearing_sim_ros.model.BearingSimulator` in real time and publishes it."""
 
-    def __init__(self, node_name: str = 'bearing_sim', **kwargs):
+    def __init__(self, node_name: str = 'bearing_sim', *, paced: bool = True, **kwargs):
         super().__init__(node_name, **kwargs)
         values: dict[str, Any] = {}    # parameter name -> value (float, int, str, bool)
         # Geometry first: the defect width's range is "narrower than the ball".
@@ -103,21 +103,30 @@ class BearingSimNode(Node):
         self.batches = 0
         self.diverged = ''
         self._revert: dict = {}
-        self.overruns = 0
-        self.max_lag = 0.0
-        # The last 10 s of batches at 10 Hz:
-        self._lags: collections.deque[float] = collections.deque(maxlen=100)
-        self._wall_origin: float | None = None
+        self.pacer = StreamPacer(self.sample_rate, self.batch_size, self.time_scale)
         self._stop = threading.Event()
         self._start_stamp_ns = self.get_clock().now().nanoseconds
-        self._thread = threading.Thread(target=self._run, name='bearing_sim_pacer', daemon=True)
         self.create_timer(1.0, self._publish_health)
         self.get_logger().info(
             f'{self.sample_rate} Hz in batches of {self.batch_size} on '
             f'{self.resolve_topic_name("vibration/accel")}; '
             f'defect={values["defect.location"]}, {values["shaft_speed_rpm"]:g} rpm, '
             f'{values["radial_load"]:g} N')
-        self._thread.start()
+        self._thread: threading.Thread | None = None
+        if paced:
+            self._thread = threading.Thread(target=self._run, name='bearing_sim_pacer',
+                                            daemon=True)
+            self._thread.start()
+
+    @property
+    def overruns(self) -> int:
+        """Batches published more than one batch late since the start."""
+        return self.pacer.overruns
+
+    @property
+    def max_lag(self) -> float:
+        """Largest lateness of a batch since the start, s."""
+        return self.pacer.max_lag
 
     # -- parameters ---------------------------------------------------------------------------
 
@@ -172,47 +181,63 @@ class BearingSimNode(Node):
 
     def _rebase_clock(self, scale: float) -> None:
         """Keep the wall-clock deadline of the next sample when the time scale changes."""
-        now = time.monotonic()
-        sent = self.sim.samples_produced
-        self._wall_origin = now - sent / (self.sample_rate * scale)
+        self.pacer.rebase(self.sim.samples_produced, scale)
         self.time_scale = scale
+
+    def start_pacing(self) -> None:
+        """Take sample 0's stamp and the pacing origin together.
+
+        Stamps are then the ROS time at which each sample is due (start-up work between
+        ``__init__`` and here, tens to hundreds of ms on a busy host, would otherwise put
+        every stamp that much early).
+        """
+        self._start_stamp_ns = self.get_clock().now().nanoseconds
+        self.pacer.start()
+
+    def next_deadline(self) -> float | None:
+        """``time.monotonic`` at which the next batch is due; None once the stream stopped."""
+        if self._stop.is_set() or self.diverged:
+            return None
+        if self.pacer.origin is None:
+            self.start_pacing()
+        return self.pacer.deadline(self.sim.samples_produced)
+
+    def produce(self) -> None:
+        """Apply pending parameter changes, then step and publish the batch that is due.
+
+        Called by the node's own pacing thread, or by ``bearing_fleet``'s shared one.
+        """
+        self._apply_pending()
+        deadline = self.pacer.deadline(self.sim.samples_produced)
+        if self.pacer.record(deadline):
+            # More than a batch behind: catch up by publishing without waiting.
+            if self.overruns == 1 or self.overruns % 100 == 0:
+                self.get_logger().warning(
+                    f'behind real time by {self.pacer.lags[-1] * 1e3:.1f} ms '
+                    f'({self.overruns} overruns); catching up, no sample is dropped')
+        try:
+            self._publish_batch()
+        except ModelDivergedError as err:
+            # Never a NaN on the topic: the stream stops, the node stays up and says why.
+            self.diverged = str(err)
+            self.get_logger().error(f'stream stopped: {err}')
+        except Exception as err:  # noqa: BLE001 - a publish after shutdown ends the stream
+            if self._stop.is_set() or not self.context.ok():
+                self._stop.set()
+                return
+            raise err
 
     def _run(self) -> None:
         """Produce batch k when wall time reaches the end of its last sample (scaled)."""
-        # Sample 0's stamp and the pacing origin are taken together: stamps are then the ROS
-        # time at which each sample is due (start-up work between __init__ and here, tens to
-        # hundreds of ms on a busy host, would otherwise put every stamp that much early).
-        self._start_stamp_ns = self.get_clock().now().nanoseconds
-        self._wall_origin = time.monotonic()
-        while not self._stop.is_set():
-            self._apply_pending()
-            next_end = self.sim.samples_produced + self.batch_size
-            deadline = self._wall_origin + next_end / (self.sample_rate * self.time_scale)
+        self.start_pacing()
+        while True:
+            deadline = self.next_deadline()
+            if deadline is None:
+                break
             delay = deadline - time.monotonic()
             if delay > 0 and self._stop.wait(delay):
                 break
-            # Lateness includes oversleeping (a descheduled process), not only slow steps.
-            lag = time.monotonic() - deadline
-            self.max_lag = max(self.max_lag, lag)
-            self._lags.append(lag)
-            if lag > self.batch_size / (self.sample_rate * self.time_scale):
-                # More than a batch behind: catch up by publishing without waiting.
-                self.overruns += 1
-                if self.overruns == 1 or self.overruns % 100 == 0:
-                    self.get_logger().warning(
-                        f'behind real time by {lag * 1e3:.1f} ms ({self.overruns} overruns); '
-                        'catching up, no sample is dropped')
-            try:
-                self._publish_batch()
-            except ModelDivergedError as err:
-                # Never a NaN on the topic: the stream stops, the node stays up and says why.
-                self.diverged = str(err)
-                self.get_logger().error(f'stream stopped: {err}')
-                break
-            except Exception as err:  # noqa: BLE001 - a publish after shutdown ends the loop
-                if self._stop.is_set() or not self.context.ok():
-                    break
-                raise err
+            self.produce()
 
     def _publish_batch(self) -> None:
         batch = next_batch(self.sim, self.batch_size, self._start_stamp_ns)
@@ -230,9 +255,8 @@ class BearingSimNode(Node):
 
     def _publish_health(self) -> None:
         self._revert_refused()
-        lags = sorted(self._lags) or [0.0]
-        p50, p99 = lags[len(lags) // 2], lags[min(len(lags) - 1, int(0.99 * len(lags)))]
-        behind = self.sim.samples_produced - self._samples_due()
+        p50, p99 = self.pacer.lag_percentiles()
+        behind = self.sim.samples_produced - self.pacer.samples_due()
         message = 'real time' if self.overruns == 0 else f'{self.overruns} overruns'
         if self.diverged:
             message = f'stopped: {self.diverged}'
@@ -260,18 +284,12 @@ class BearingSimNode(Node):
         array.header.stamp = self.get_clock().now().to_msg()
         self.pub_diag.publish(array)
 
-    def _samples_due(self) -> int:
-        """Return how many samples real-time pacing should have produced by now."""
-        if self._wall_origin is None:
-            return 0
-        elapsed = (time.monotonic() - self._wall_origin) * self.sample_rate * self.time_scale
-        return int(elapsed) // self.batch_size * self.batch_size
-
     def stop(self) -> None:
         """Stop the pacing thread (idempotent); call before destroy_node."""
         self._stop.set()
-        if self._thread.is_alive() and self._thread is not threading.current_thread():
-            self._thread.join(timeout=5.0)
+        thread = self._thread
+        if thread is not None and thread.is_alive() and thread is not threading.current_thread():
+            thread.join(timeout=5.0)
 
     def destroy_node(self):
         """Stop producing, then destroy the node."""

@@ -1,0 +1,47 @@
+# Copyright 2026 The bearing_sim_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""``analyzer_fleet``: one ``envelope_analyzer`` per bearing, all in one process.
+
+    ros2 run bearing_sim_ros analyzer_fleet --ros-args --params-file FLEET.yaml
+
+The fleet file is the one ``bearing_fleet`` reads: an analyzer runs in every namespace of a
+``/<namespace>/envelope_analyzer`` entry (its overrides on top of the defaults) or, if the file
+has none, in every namespace of a ``/<namespace>/bearing_sim`` entry. Each analyzer is a full
+``envelope_analyzer`` node (topics, parameters, ``/diagnostics`` statuses, alarms); they share
+one DDS participant, one executor and the process-wide FFT plans and frequency tables.
+"""
+
+from __future__ import annotations
+
+import sys
+
+from bearing_sim_ros.dsp import config as dsp_config
+from bearing_sim_ros.fleet import FleetFileError, bearings_of
+from bearing_sim_ros.nodes.bearing_fleet import make_in_namespaces
+from bearing_sim_ros.nodes.envelope_analyzer import EnvelopeAnalyzer
+from bearing_sim_ros.nodes.runtime import exit_if_help, params_files, spin_nodes
+
+
+def analyzer_namespaces(files: list[str]) -> list[str]:
+    """Namespaces of the analyzers: their own entries, else the bearings'."""
+    try:
+        return bearings_of(files, 'envelope_analyzer')
+    except FleetFileError:
+        return bearings_of(files, 'bearing_sim')
+
+
+def main(args=None) -> None:
+    """Entry point of ``ros2 run bearing_sim_ros analyzer_fleet``."""
+    argv = sys.argv[1:] if args is None else list(args)
+    exit_if_help(argv, __doc__, 'analyzer_fleet', dsp_config.SPECS.values())
+    try:
+        namespaces = analyzer_namespaces(params_files(argv))
+    except FleetFileError as err:
+        print(f'analyzer_fleet: {err}', file=sys.stderr)
+        sys.exit(2)
+    sys.exit(spin_nodes(lambda: make_in_namespaces(namespaces, EnvelopeAnalyzer), args=argv,
+                        name='analyzer_fleet'))
+
+
+if __name__ == '__main__':
+    main()

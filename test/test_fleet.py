@@ -1,0 +1,257 @@
+# Copyright 2026 The bearing_sim_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""Many bearings in one process.
+
+The fleet file, the shared pacing loop, and bearing_fleet with analyzer_fleet over DDS.
+"""
+
+from concurrent.futures import ThreadPoolExecutor
+import signal
+import threading
+import time
+
+import numpy as np
+import pytest
+from test_bearing_sim_node import AccelSink, assert_contiguous, set_params
+
+from bearing_sim_ros.fleet import FleetFileError, bearings_of, fleet_namespaces
+from bearing_sim_ros.pacing import PacedLoop, StreamPacer
+
+# -- the fleet file ----------------------------------------------------------------------------
+
+
+def write(tmp_path, text, name='fleet.yaml'):
+    path = tmp_path / name
+    path.write_text(text)
+    return str(path)
+
+
+def test_fleet_file_lists_bearings_in_order_flat_and_nested(tmp_path):
+    path = write(tmp_path, """
+/**:
+  ros__parameters: {batch_size: 600}
+/line*/bearing_sim:
+  ros__parameters: {radial_load: 900.0}
+/plant/a/bearing_sim:
+  ros__parameters: {}
+plant:
+  b:
+    bearing_sim:
+      ros__parameters: {defect.location: outer}
+/plant/a/envelope_analyzer:
+  ros__parameters: {}
+""")
+    assert fleet_namespaces(path, 'bearing_sim') == ['/plant/a', '/plant/b']
+    assert fleet_namespaces(path, 'envelope_analyzer') == ['/plant/a']
+
+
+@pytest.mark.parametrize('text, fragment', [
+    ('/bearing_sim:\n  ros__parameters: {}\n', 'has no namespace'),
+    ('/a/bearing_sim:\n  ros__parameters: {}\na:\n  bearing_sim:\n    ros__parameters: {}\n',
+     '/a/bearing_sim is listed twice'),
+    ('/**:\n  ros__parameters: {}\n', 'no "/<namespace>/bearing_sim" entry'),
+    ('a: [1\n', 'not YAML'),
+])
+def test_a_fleet_file_without_usable_bearings_is_one_line(tmp_path, text, fragment):
+    with pytest.raises(FleetFileError) as err:
+        bearings_of([write(tmp_path, text)])
+    assert fragment in str(err.value) and '\n' not in str(err.value)
+
+
+def test_no_fleet_file_says_how_to_give_one():
+    with pytest.raises(FleetFileError, match='--params-file FLEET.yaml'):
+        bearings_of([])
+
+
+# -- pacing --------------------------------------------------------------------------------------
+
+
+class FakeClock:
+    def __init__(self):
+        self.now = 100.0
+
+    def __call__(self):
+        return self.now
+
+
+def test_pacer_deadlines_rebase_and_overruns():
+    clock = FakeClock()
+    pacer = StreamPacer(12000, 1200, clock=clock)
+    pacer.start()
+    assert pacer.deadline(0) == pytest.approx(100.1)
+    assert pacer.deadline(1200) == pytest.approx(100.2)
+    clock.now = 100.15
+    assert not pacer.record(pacer.deadline(0))          # 50 ms late: less than a batch
+    clock.now = 100.35
+    assert pacer.record(pacer.deadline(1200))           # 150 ms late: an overrun
+    assert pacer.overruns == 1 and pacer.max_lag == pytest.approx(0.15)
+    assert pacer.samples_due() == 3 * 1200             # 0.35 s: three whole batches
+    # Twice as fast from sample 2400 on: sample 2400 stays due now, the batch after it in 50 ms.
+    pacer.rebase(2400, 2.0)
+    assert pacer.deadline(2400) == pytest.approx(100.35 + 0.05)
+    p50, p99 = pacer.lag_percentiles()
+    assert p50 == pytest.approx(0.15) and p99 == pytest.approx(0.15)
+
+
+class FakeStream:
+    """A stream of ``period`` s batches whose produce takes ``cost`` s (sleeping: no GIL)."""
+
+    def __init__(self, period, cost, batches, start):
+        self.period, self.cost, self.left = period, cost, batches
+        self.start = start
+        self.sent: list[float] = []
+        self.threads: set[str] = set()
+
+    def next_deadline(self):
+        if self.left == 0:
+            return None
+        return self.start + (len(self.sent) + 1) * self.period
+
+    def produce(self):
+        self.threads.add(threading.current_thread().name)
+        time.sleep(self.cost)
+        self.sent.append(time.monotonic())
+        self.left -= 1
+
+
+def test_paced_loop_keeps_every_stream_on_time_and_a_slow_one_delays_only_itself():
+    start = time.monotonic()
+    fast = [FakeStream(0.05, 0.005, 20, start) for _ in range(3)]
+    slow = FakeStream(0.05, 0.12, 6, start)            # each batch takes 2.4 periods
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        PacedLoop([*fast, slow], pool).run()
+    for stream in fast:
+        assert len(stream.sent) == 20
+        # Never before its deadline; the nominal end is 1.0 s after the start.
+        deadlines = start + 0.05 * np.arange(1, 21)
+        assert np.all(np.array(stream.sent) >= deadlines)
+    assert len(slow.sent) == 6                         # late, but every batch
+    assert len(set().union(*(s.threads for s in fast))) == 2    # both pool threads worked
+
+
+def test_paced_loop_stops_and_reraises_a_failing_stream():
+    class Failing(FakeStream):
+        def produce(self):
+            raise RuntimeError('boom')
+
+    start = time.monotonic()
+    ok = FakeStream(0.02, 0.0, 10_000, start)
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        with pytest.raises(RuntimeError, match='boom'):
+            PacedLoop([ok, Failing(0.1, 0.0, 1, start)], pool).run()
+        loop = PacedLoop([ok], pool)
+        timer = threading.Timer(0.2, loop.stop)
+        timer.start()
+        loop.run()                                      # returns after stop()
+        timer.join()
+    assert 0 < len(ok.sent) < 10_000
+
+
+# -- over DDS ------------------------------------------------------------------------------------
+
+FLEET = """
+/**:
+  ros__parameters:
+    radial_load: 450.0
+/fleet/healthy/bearing_sim:
+  ros__parameters: {}
+/fleet/outer/bearing_sim:
+  ros__parameters:
+    shaft_speed_rpm: 1500.0
+    defect.location: outer
+    defect.width: 0.000356
+/fleet/inner/bearing_sim:
+  ros__parameters:
+    shaft_speed_rpm: 1797.0
+    defect.location: inner
+    defect.width: 0.000356
+"""
+
+
+def start_fleet(processes, path, executable='bearing_fleet', *extra, name=None):
+    return processes.start_python(['-m', f'bearing_sim_ros.nodes.{executable}', *extra,
+                                   '--ros-args', '--params-file', path],
+                                  name=name or executable)
+
+
+
+@pytest.mark.ros
+def test_fleet_bearings_stream_alarm_and_take_live_changes_independently(
+        ros, processes, tmp_path):
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+
+    path = write(tmp_path, FLEET)
+    fleet = start_fleet(processes, path, 'bearing_fleet', '--threads', '2')
+    analyzers = start_fleet(processes, path, 'analyzer_fleet')
+    node = ros.node('fleet_watch')
+    names = ('healthy', 'outer', 'inner')
+    sinks = {n: AccelSink(node, f'/fleet/{n}') for n in names}
+    stream, modes = {}, {}
+
+    def on_diagnostics(msg):
+        for st in msg.status:
+            if st.name.endswith('/bearing_sim: stream'):
+                stream[st.name] = {kv.key: kv.value for kv in st.values}
+            elif '/envelope_analyzer: ' in st.name:
+                modes[st.name] = st.level
+
+    node.create_subscription(DiagnosticArray, '/diagnostics', on_diagnostics, 100)
+
+    def level(ns, mode):
+        return modes.get(f'/fleet/{ns}/envelope_analyzer: {mode}')
+
+    ok = ros.spin_until(lambda: level('outer', 'outer race') == DiagnosticStatus.ERROR
+                        and level('inner', 'inner race') == DiagnosticStatus.ERROR,
+                        timeout=90.0)
+    assert ok, (modes, processes.log_of(fleet)[-2000:], processes.log_of(analyzers)[-2000:])
+    # Each bearing is its own: its defect, its speed, its stream status; nothing crosses over.
+    assert sinks['healthy'].truth[-1]['defect.location'] == 'none'
+    assert sinks['outer'].truth[-1]['defect.location'] == 'outer'
+    assert sinks['inner'].truth[-1]['defect.location'] == 'inner'
+    assert sinks['outer'].speeds[-1] == pytest.approx(1500 * 2 * np.pi / 60)
+    for ns in names:
+        assert_contiguous(sinks[ns].stamps())
+        assert stream[f'/fleet/{ns}/bearing_sim: stream']['accel_publishers'] == '1'
+    for mode in ('outer race', 'inner race', 'ball', 'cage'):
+        assert level('healthy', mode) == DiagnosticStatus.OK, modes
+    assert level('outer', 'inner race') == DiagnosticStatus.OK, modes
+    assert level('inner', 'outer race') == DiagnosticStatus.OK, modes
+
+    # A live change reaches one bearing only, without a gap in any stream.
+    (result,) = set_params(ros, node, '/fleet/healthy/bearing_sim', {'shaft_speed_rpm': 2400.0})
+    assert result.successful
+    (refused,) = set_params(ros, node, '/fleet/outer/bearing_sim', {'radial_load': -5.0})
+    assert not refused.successful and 'radial_load' in refused.reason
+    counts = {ns: len(sinks[ns].batches) for ns in names}
+    assert ros.spin_until(lambda: all(len(sinks[ns].batches) >= counts[ns] + 10 for ns in names),
+                          timeout=30.0)
+    assert sinks['healthy'].speeds[-1] == pytest.approx(2400 * 2 * np.pi / 60)
+    assert sinks['outer'].speeds[-1] == pytest.approx(1500 * 2 * np.pi / 60)
+    assert sinks['inner'].speeds[-1] == pytest.approx(1797 * 2 * np.pi / 60)
+    for ns in names:
+        assert_contiguous(sinks[ns].stamps())
+    assert processes.stop(fleet, signal.SIGINT) == 0
+    assert processes.stop(analyzers, signal.SIGTERM) == 0
+    log = processes.log_of(fleet)
+    assert '[bearing_fleet] 3 bearings stopped after' in log and 'Traceback' not in log, log
+
+
+@pytest.mark.ros
+@pytest.mark.parametrize('text, fragment', [
+    ('/a/bearing_sim:\n  ros__parameters: {radial_load: -1.0}\n',
+     '/a/bearing_sim: invalid parameter radial_load'),
+    ('/**:\n  ros__parameters: {}\n', 'no "/<namespace>/bearing_sim" entry'),
+])
+def test_a_bad_fleet_file_exits_2_with_one_line(processes, tmp_path, text, fragment):
+    proc = start_fleet(processes, write(tmp_path, text))
+    assert proc.wait(timeout=60) == 2
+    log = processes.log_of(proc)
+    assert fragment in log and 'Traceback' not in log, log
+    assert len([line for line in log.splitlines() if fragment in line]) == 1, log
+
+
+def test_bad_threads_argument_is_one_line(processes, tmp_path):
+    proc = processes.start_python(['-m', 'bearing_sim_ros.nodes.bearing_fleet', '--threads',
+                                   '-3'], name='threads')
+    assert proc.wait(timeout=60) == 2
+    assert '--threads -3 is out of range [0, 256]' in processes.log_of(proc)
