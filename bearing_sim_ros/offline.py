@@ -55,14 +55,21 @@ MAX_STAMP_NS = 2**31 * 10**9
 def simulate_bag(values: Mapping[str, Any], duration: float, out: str,
                  progress: Callable[[float], None] | None = None,
                  start_ns: int | None = None,
-                 should_stop: Callable[[], bool] | None = None) -> dict:
+                 should_stop: Callable[[], bool] | None = None,
+                 record_time_ns: int | None = None,
+                 run_extra: Mapping[str, str] | None = None) -> dict:
     """Simulate ``duration`` seconds with parameters ``values`` into the bag ``out``.
 
     ``should_stop`` is asked after every batch (a signal handler's flag): when it says yes, the
     bag is closed cleanly with what was simulated so far and the summary says
-    ``interrupted``. Refused before anything is written: a duration that is not finite and
-    positive, whose stamps would pass 2038 (int32 seconds), or whose bag (uncompressed) would
-    not fit the free space of the disk.
+    ``interrupted``. ``start_ns`` is the stamp of the first sample (now if omitted);
+    ``record_time_ns`` the time the metadata records give for their creation (now if omitted)
+    and ``run_extra`` replaces or adds fields of the ``bearing_sim_ros.run`` record: with both
+    stamps fixed and the environment's fields (``ros_distro``, ``ros_domain_id``) given there,
+    the bag's bytes depend on the parameters alone (``bearing-sim dataset``). Refused before
+    anything is written: a duration that is not finite and positive, whose stamps would pass
+    2038 (int32 seconds), or whose bag (uncompressed) would not fit the free space of the
+    disk.
 
     Returns a summary: samples, batches, wall seconds, simulated seconds per wall second,
     interrupted.
@@ -103,15 +110,20 @@ def simulate_bag(values: Mapping[str, Any], duration: float, out: str,
     with BagWriter(out, custom_data={'bearing_sim_ros.source': 'simulate'}) as bag:
         for rel, type_name in SIM_TOPIC_TYPES.items():
             bag.add_topic(topics[rel], type_name, offered)
-        bag.add_metadata(runinfo.RUN, runinfo.run_record(
+        run = runinfo.run_record(
             'simulate', recorder='bearing-sim simulate', namespace='/',
             topics=sorted(topics.values()), ros_distro=ros_distro(),
             rmw_implementation='none (written in-process, no DDS)',
-            ros_domain_id=os.environ.get('ROS_DOMAIN_ID', '0')))
+            ros_domain_id=os.environ.get('ROS_DOMAIN_ID', '0'))
+        source = runinfo.source_record(
+            SIM_NODE, True, 'simulated in-process by bearing-sim simulate (no DDS)')
+        if record_time_ns is not None:
+            run['created_at_ns'] = source['time_ns'] = str(record_time_ns)
+        run.update(run_extra or {})
+        bag.add_metadata(runinfo.RUN, run)
         bag.add_metadata(runinfo.PARAMETERS, runinfo.parameters_record(params))
         bag.add_metadata(runinfo.GEOMETRY, runinfo.geometry_record(params))
-        bag.add_metadata(runinfo.SOURCE, runinfo.source_record(
-            SIM_NODE, True, 'simulated in-process by bearing-sim simulate (no DDS)'))
+        bag.add_metadata(runinfo.SOURCE, source)
         written, interrupted, diverged = 0, False, None
         for k in range(batches):
             try:
