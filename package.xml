@@ -24,15 +24,17 @@
   <exec_depend>launch</exec_depend>
   <exec_depend>launch_ros</exec_depend>
 
-  <!-- rosdep keys (rosdep/python.yaml); copies in test/data/rosdistro/. The Python `mcap`
-       library has no rosdep key: install it with pip at the version pinned in
-       requirements.txt (README, "Installing on a ROS 2 Jazzy machine"). -->
+  <!-- rosdep keys (rosdep/python.yaml); copies in test/data/rosdistro/. The Python `mcap`,
+       `dask`/`distributed` (bearing-sim dataset) and `pyarrow` (its Parquet manifest)
+       libraries have no rosdep key: install them with pip at the versions pinned in
+       requirements.txt (docs/ROS.md). -->
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-numba</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-rosbags-pip</exec_depend>
+  <exec_depend>python3-tqdm</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-pytest-timeout</test_depend>

@@ -5,7 +5,8 @@
 Every dependency key must be a ROS package released for Jazzy or a rosdep key with a rule for
 Ubuntu noble (apt or pip), checked against the rosdistro excerpts in test/data/rosdistro/
 (sources in the README.md there). Every third-party import of the package maps to a declared
-key, or to the one documented exception: the Python ``mcap`` library, which has no rosdep key.
+key, or to the documented exceptions without a rosdep key: the Python ``mcap`` library (and the
+compression libraries it brings), ``dask``/``distributed`` and ``pyarrow``.
 """
 
 import ast
@@ -32,6 +33,7 @@ IMPORT_TO_KEY = {
     'yaml': 'python3-yaml',
     'matplotlib': 'python3-matplotlib',
     'rosbags': 'python3-rosbags-pip',
+    'tqdm': 'python3-tqdm',
     'rclpy': 'rclpy',
     'std_msgs': 'std_msgs',
     'sensor_msgs': 'sensor_msgs',
@@ -55,6 +57,11 @@ NO_KEY_IMPORTS = {
     'mcap': 'pip install mcap==1.6.0 (the requirements.txt pin)',
     'lz4': 'installed by pip as a dependency of mcap',
     'zstandard': 'installed by pip as a dependency of mcap',
+    # bearing-sim dataset (issue 15): no python3-dask, python3-distributed or python3-pyarrow
+    # key (nor -pip) in rosdistro's python.yaml (test/data/rosdistro/README.md).
+    'dask': 'pip install "dask[distributed]==2026.11.0" (the requirements.txt pins)',
+    'distributed': 'installed by pip with dask[distributed]',
+    'pyarrow': 'pip install pyarrow==26.0.1 (the requirements.txt pin)',
 }
 MCAP_PIN = 'mcap==1.6.0'
 # Keys for test-only tools: they must be test_depend, never exec/build dependencies.
@@ -162,8 +169,8 @@ def test_rosdep_excerpt_pip_keys_really_install_with_pip_on_noble():
     for key in ('python3-rosbags-pip', 'python3-ruff-pip', 'mcap-ros2-support'):
         assert 'pip' in noble_rule(keys[key]), key
     for key in ('python3-numpy', 'python3-scipy', 'python3-numba', 'python3-yaml',
-                'python3-matplotlib', 'python3-pytest', 'python3-pytest-timeout',
-                'python3-hypothesis'):
+                'python3-matplotlib', 'python3-tqdm', 'python3-pytest',
+                'python3-pytest-timeout', 'python3-hypothesis'):
         assert noble_rule(keys[key]) == [key], key
 
 

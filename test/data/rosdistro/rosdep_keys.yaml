@@ -4,8 +4,10 @@
 #
 # Looked for and NOT present in that python.yaml (so they must not be in package.xml):
 #   python3-mcap-pip, python3-mcap, python3-mcap-ros2-support, python3-mcap-ros2-support-pip,
-#   python3-lz4, python3-zstandard
-# (the Python `mcap` library has no rosdep key; see README.md).
+#   python3-lz4, python3-zstandard,
+#   python3-dask, python3-dask-pip, python3-distributed, python3-pyarrow, python3-pyarrow-pip
+# (the Python `mcap`, `dask`, `distributed` and `pyarrow` libraries have no rosdep key; see
+# README.md).
 mcap-ros2-support:
   debian:
     pip:
@@ -123,6 +125,18 @@ python3-scipy:
       packages: [scipy]
   rhel: ['python%{python3_pkgversion}-scipy']
   ubuntu: [python3-scipy]
+python3-tqdm:
+  alpine: [py3-tqdm]
+  debian: [python3-tqdm]
+  fedora: [python3-tqdm]
+  nixos: [python3Packages.tqdm]
+  openembedded: [python3-tqdm@meta-python]
+  osx:
+    pip:
+      packages: [tqdm]
+  rhel: [python3-tqdm]
+  ubuntu:
+    '*': [python3-tqdm]
 python3-yaml:
   alpine: [py3-yaml]
   arch: [python-yaml]
