@@ -44,7 +44,7 @@ def test_full_band_ses_shape():
 def test_bad_band_is_refused_with_its_range(band, match):
     with pytest.raises(ValueError, match=match) as err:
         squared_envelope_spectrum(np.zeros(1000), FS, band=band)
-    assert 'fs/2' in str(err.value) or 'expected' in str(err.value)
+    assert 'sample_rate/2' in str(err.value) or 'expected' in str(err.value)
 
 
 def test_short_or_2d_input_is_refused():

@@ -61,6 +61,7 @@ o'clock).
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+import functools
 from itertools import combinations
 import math
 
@@ -123,6 +124,7 @@ def overlap_correlation(window: np.ndarray, lag: int) -> float:
     return float(np.dot(w[:n - lag], w[lag:]) ** 2 / np.dot(w, w) ** 2)
 
 
+@functools.lru_cache(maxsize=64)
 def effective_averages(segments: int, window_samples: int, hop_samples: int) -> float:
     """Equivalent number of independent periodograms in a mean of ``segments`` Hann windows.
 
@@ -131,6 +133,9 @@ def effective_averages(segments: int, window_samples: int, hop_samples: int) -> 
 
     >>> round(effective_averages(9, 12000, 6000), 2)
     8.58
+
+    A function of the layout alone, so it is cached (module-wide, thread-safe): it costs more
+    than the rest of a window's averaged route.
     """
     n = max(1, int(segments))
     w = np.hanning(window_samples)
@@ -164,6 +169,7 @@ def exceedance_per_bin(false_alarm: float, n_first: int, harmonics: int, min_har
     return float(min(0.5, (false_alarm / (n_first * paths)) ** (1.0 / m)))
 
 
+@functools.lru_cache(maxsize=1024)
 def line_threshold_db(false_alarm: float, n_eff: float, n_first: int, harmonics: int,
                       min_harmonics: int, n_floor: int) -> float:
     """Line threshold over the floor's median in the averaged spectrum, dB (power ratio).
@@ -189,6 +195,9 @@ def line_threshold_db(false_alarm: float, n_eff: float, n_first: int, harmonics:
 
     >>> round(line_threshold_db(1e-6, 8.58, 7, 3, 2, 13), 1)
     5.4
+
+    Cached (module-wide, thread-safe): the F quantile costs ~0.3 ms and its arguments are the
+    same window after window at one speed and layout.
     """
     q = exceedance_per_bin(false_alarm, n_first, harmonics, min_harmonics)
     m_floor = max(1.0, n_floor / HANN_ENBW_BINS * MEDIAN_EFFICIENCY)

@@ -47,7 +47,6 @@ Trans. Audio Electroacoust. 15 (1967) 70-73.
 
 from __future__ import annotations
 
-from collections import deque
 from dataclasses import dataclass
 import math
 
@@ -55,7 +54,7 @@ import numpy as np
 from scipy import fft as sfft
 
 from .detection import ERROR, OK, WARN, HarmonicPeak, ModeDetection
-from .envelope import band_analytic_signal
+from .envelope import band_analytic_signal, hann_weighted, squared_magnitude
 from .frequencies import FaultLine
 
 RACE_SHAFT_TEETH = 2
@@ -124,16 +123,35 @@ def envelope_power_spectrum(spectrum: np.ndarray, n_samples: int, sample_rate: f
         axis, DC 0 (unit: that of the spectrum to the 4th power; dimensionless after
         pre-whitening).
     """
-    z = band_analytic_signal(spectrum, n_samples, sample_rate, (0.0, top_hz))
-    env2 = np.abs(z) ** 2
-    w = np.hanning(n_samples)
-    p = np.abs(sfft.rfft((env2 - env2.mean()) * w)) ** 2
+    return power_of_squared_envelope(full_band_squared_envelope(spectrum, n_samples,
+                                                                sample_rate, top_hz))
+
+
+def full_band_squared_envelope(spectrum: np.ndarray, n_samples: int, sample_rate: float,
+                               top_hz: float) -> np.ndarray:
+    """Squared envelope ``|z|^2`` of ``[0, top_hz]`` of the block whose rfft is ``spectrum``."""
+    return squared_magnitude(band_analytic_signal(spectrum, n_samples, sample_rate,
+                                                  (0.0, top_hz)))
+
+
+def power_of_squared_envelope(env2: np.ndarray) -> np.ndarray:
+    """Return ``|rfft(hann * (env2 - mean))|^2``, DC 0.
+
+    The second half of :func:`envelope_power_spectrum`.
+    """
+    p = squared_magnitude(sfft.rfft(hann_weighted(env2), overwrite_x=True))
     p[0] = 0.0
     return p
 
 
 class EnvelopeAverage:
     """Running mean of the last ``segments`` envelope power spectra at one speed.
+
+    The spectra are kept in a ring of ``segments`` rows and their sum is updated as one comes
+    in and the oldest goes out (two vector operations instead of re-stacking and re-averaging
+    ``segments`` spectra every window). Adding and removing leaves a rounding residue in the
+    sum; it is summed afresh from the ring each time the ring has turned once, so the residue
+    never grows beyond ``segments`` updates.
 
     Parameters
     ----------
@@ -143,23 +161,27 @@ class EnvelopeAverage:
 
     def __init__(self, segments: int):
         self.segments = max(1, int(segments))
-        self._spectra: deque[np.ndarray] = deque(maxlen=self.segments)
+        self._ring: np.ndarray | None = None   # (segments, bins), allocated at the first add
+        self._sum: np.ndarray | None = None
+        self._count = 0
+        self._next = 0                         # ring row the next spectrum goes to
         self._shaft_hz: float | None = None
 
     def reset(self) -> None:
         """Forget every spectrum."""
-        self._spectra.clear()
+        self._count = 0
+        self._next = 0
         self._shaft_hz = None
 
     @property
     def count(self) -> int:
         """Spectra in the current average."""
-        return len(self._spectra)
+        return self._count
 
     @property
     def full(self) -> bool:
         """Whether the average holds ``segments`` spectra."""
-        return len(self._spectra) >= self.segments
+        return self._count >= self.segments
 
     def add(self, power: np.ndarray, shaft_hz: float, top_line_ratio: float,
             resolution_hz: float) -> bool:
@@ -170,25 +192,43 @@ class EnvelopeAverage:
         or when the spectrum's length changed.
         """
         reset = False
-        if self._spectra and (self._spectra[-1].shape != power.shape or self._shaft_hz is None
-                              or abs(shaft_hz - self._shaft_hz) * top_line_ratio
-                              > resolution_hz):
+        ring = self._ring
+        if self._count and (ring is None or ring.shape[1] != power.shape[0]
+                            or self._shaft_hz is None
+                            or abs(shaft_hz - self._shaft_hz) * top_line_ratio > resolution_hz):
             self.reset()
             reset = True
-        if not self._spectra:
+        if ring is None or ring.shape[1] != power.shape[0]:
+            ring = self._ring = np.empty((self.segments, power.shape[0]))
+            self._sum = np.empty(power.shape[0])
+        total = self._sum
+        assert total is not None
+        if not self._count:
             self._shaft_hz = float(shaft_hz)
-        self._spectra.append(power)
+            total[:] = 0.0
+        row = ring[self._next]
+        if self._count == self.segments:
+            total -= row
+        row[:] = power
+        self._next = (self._next + 1) % self.segments
+        self._count = min(self._count + 1, self.segments)
+        if self._count == self.segments and self._next == 0:
+            np.sum(ring, axis=0, out=total)      # drop the add/remove rounding residue
+        else:
+            total += row
         return reset
 
     def last(self) -> np.ndarray | None:
-        """Most recent spectrum, or None if empty."""
-        return self._spectra[-1] if self._spectra else None
+        """Most recent spectrum (a copy), or None if empty."""
+        if not self._count or self._ring is None:
+            return None
+        return self._ring[(self._next - 1) % self.segments].copy()
 
     def mean(self) -> np.ndarray | None:
-        """Mean spectrum, or None if empty."""
-        if not self._spectra:
+        """Mean spectrum (a new array), or None if empty."""
+        if not self._count or self._sum is None:
             return None
-        return np.mean(np.stack(self._spectra), axis=0)
+        return self._sum / self._count
 
 
 @dataclass(frozen=True)

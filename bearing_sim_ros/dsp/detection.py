@@ -160,9 +160,15 @@ def _floor(freqs: np.ndarray, amp: np.ndarray, centre: float, exclude: float,
            halfwidth: float) -> float:
     """Median amplitude over ``centre +- halfwidth`` outside ``centre +- exclude`` (DC out)."""
     df = freqs[1] - freqs[0]
-    sel = ((np.abs(freqs - centre) <= max(halfwidth, exclude + 3 * df))
-           & (np.abs(freqs - centre) > exclude) & (freqs > 1.5 * df))
-    vals = amp[sel]
+    reach = max(halfwidth, exclude + 3 * df)
+    # Only bins within ``reach`` of the centre can pass; the selection is made on those (one
+    # spare bin each side, so rounding of the index cannot drop a bin the full mask keeps).
+    i0 = max(0, int(math.floor((centre - reach - freqs[0]) / df)) - 1)
+    i1 = min(freqs.size, int(math.ceil((centre + reach - freqs[0]) / df)) + 2)
+    f = freqs[i0:i1]
+    dist = np.abs(f - centre)
+    sel = (dist <= reach) & (dist > exclude) & (f > 1.5 * df)
+    vals = amp[i0:i1][sel]
     if vals.size < 3:
         return float('nan')
     return float(np.median(vals))
@@ -322,16 +328,22 @@ def family_lines(line: FaultLine, fundamental_hz: float, fmax_hz: float,
                     for s, o in spacings]
     if line.mode == 'cage':
         spacings = []
-    out = [k * s for s, o in spacings for k in range(1, o + 1)]
-    h = 1
-    while h * fundamental_hz <= fmax_hz + fundamental_hz:
-        c = h * fundamental_hz
-        out.append(c)
-        for s, o in spacings:
-            for k in range(1, o + 1):
-                out.extend((c - k * s, c + k * s))
-        h += 1
-    arr = np.asarray(out)
+    base = [k * s for s, o in spacings for k in range(1, o + 1)]
+    # Harmonics h f while h f <= fmax + f, each followed by its sidebands -k s, +k s: the
+    # same numbers in the same order as a loop over h, built as one outer sum.
+    ceiling = fmax_hz + fundamental_hz
+    count = int(ceiling // fundamental_hz)
+    while (count + 1) * fundamental_hz <= ceiling:
+        count += 1
+    while count > 0 and count * fundamental_hz > ceiling:
+        count -= 1
+    offsets = [0.0]
+    for s, o in spacings:
+        for k in range(1, o + 1):
+            offsets.extend((-(k * s), k * s))
+    centres = np.arange(1, count + 1) * fundamental_hz
+    arr = np.concatenate([np.asarray(base, dtype=float),
+                          (centres[:, None] + np.asarray(offsets)[None, :]).ravel()])
     return arr[(arr > 0) & (arr <= fmax_hz)]
 
 

@@ -28,6 +28,7 @@ from __future__ import annotations
 import numpy as np
 from scipy import fft as sfft
 
+from . import tables
 from .kurtogram import band_bins, taper_weights
 
 
@@ -47,8 +48,8 @@ def check_band(band: tuple[float, float] | None, sample_rate: float) -> tuple[fl
         raise ValueError(f'band: expected (low_hz, high_hz) or None, got {band!r}') from None
     nyq = 0.5 * sample_rate
     if not (0.0 <= lo < hi <= nyq):
-        raise ValueError(f'band: ({lo:g}, {hi:g}) Hz is not inside 0 <= low < high <= fs/2 '
-                         f'= {nyq:g} Hz')
+        raise ValueError(f'band: ({lo:g}, {hi:g}) Hz is not inside 0 <= low < high <= '
+                         f'Nyquist (sample_rate/2) = {nyq:g} Hz')
     return lo, hi
 
 
@@ -56,8 +57,7 @@ def prewhiten_spectrum(spectrum: np.ndarray) -> np.ndarray:
     """Cepstrum pre-whitening of an rfft spectrum: ``X / |X|`` (zero bins stay zero)."""
     mag = np.abs(spectrum)
     out = np.zeros_like(spectrum)
-    nz = mag > 0
-    out[nz] = spectrum[nz] / mag[nz]
+    np.divide(spectrum, mag, out=out, where=mag > 0)
     return out
 
 
@@ -89,18 +89,37 @@ def band_analytic_signal(spectrum: np.ndarray, n_samples: int, sample_rate: floa
     full = np.zeros(n_samples, dtype=complex)
     if i1 > i0:
         taper = 0 if band is None else max(1, (i1 - i0) // 20)
-        full[i0:i1] = 2.0 * spectrum[i0:i1] * taper_weights(i1 - i0, taper)
-    return sfft.ifft(full)
+        seg = full[i0:i1]
+        np.multiply(spectrum[i0:i1], taper_weights(i1 - i0, taper), out=seg)
+        seg *= 2.0
+    return sfft.ifft(full, overwrite_x=True)
+
+
+def squared_magnitude(z: np.ndarray) -> np.ndarray:
+    """``|z|^2`` of a complex array as ``re^2 + im^2`` (no square root and square again)."""
+    out = np.square(z.real)
+    out += np.square(z.imag)
+    return out
 
 
 def ses_of_squared_envelope(env2: np.ndarray, sample_rate: float) -> tuple[np.ndarray, np.ndarray]:
-    """Hann-windowed amplitude spectrum of a squared envelope (mean removed)."""
+    """Hann-windowed amplitude spectrum of a squared envelope (mean removed).
+
+    The returned frequency axis is shared and read-only (:func:`.tables.rfft_freqs`).
+    """
     n = env2.size
-    w = np.hanning(n)
-    spec = sfft.rfft((env2 - env2.mean()) * w)
-    amp = 2.0 * np.abs(spec) / w.sum()
+    spec = sfft.rfft(hann_weighted(env2), overwrite_x=True)
+    amp = np.abs(spec)
+    amp *= 2.0 / tables.hann_sum(n)
     amp[0] = 0.0
-    return sfft.rfftfreq(n, 1.0 / sample_rate), amp
+    return tables.rfft_freqs(n, sample_rate), amp
+
+
+def hann_weighted(env2: np.ndarray) -> np.ndarray:
+    """``(env2 - mean(env2)) * hann``: a new array, ``env2`` untouched."""
+    out = env2 - env2.mean()
+    out *= tables.hann(env2.size)
+    return out
 
 
 def squared_envelope_spectrum(x: np.ndarray, sample_rate: float,
@@ -155,4 +174,5 @@ def squared_envelope_spectrum(x: np.ndarray, sample_rate: float,
     if prewhiten:
         spectrum = prewhiten_spectrum(spectrum)
     z = band_analytic_signal(spectrum, x.size, sample_rate, band)
-    return ses_of_squared_envelope(np.abs(z) ** 2, sample_rate)
+    freqs, amp = ses_of_squared_envelope(squared_magnitude(z), sample_rate)
+    return freqs.copy(), amp

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
+import functools
 import math
 from typing import Any
 
@@ -107,7 +108,18 @@ def fault_lines(geometry: BearingGeometry, shaft_hz: float) -> dict[str, FaultLi
     """
     if not (isinstance(shaft_hz, (int, float)) and math.isfinite(shaft_hz) and shaft_hz > 0):
         raise ValueError(f'shaft_hz: must be a finite number > 0 Hz, got {shaft_hz!r}')
-    f = geometry.frequencies(float(shaft_hz))
+    # A new dict each call (the caller may change it), of the shared frozen FaultLines.
+    return dict(_fault_lines(geometry, float(shaft_hz)))
+
+
+@functools.lru_cache(maxsize=256)
+def _fault_lines(geometry: BearingGeometry, shaft_hz: float) -> dict[str, FaultLine]:
+    """Compute :func:`fault_lines`, cached per (geometry, speed).
+
+    A stream at constant speed asks for the same table twice a window (thread-safe; the
+    FaultLines are frozen).
+    """
+    f = geometry.frequencies(shaft_hz)
     return {
         'outer': FaultLine('outer', f.bpfo, (), f.shaft, f.ftf),
         'inner': FaultLine('inner', f.bpfi, (f.shaft, f.shaft - f.ftf), f.shaft, f.ftf),

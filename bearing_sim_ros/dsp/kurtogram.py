@@ -27,6 +27,8 @@ import math
 import numpy as np
 from scipy import fft as sfft
 
+from . import tables
+
 
 @dataclass(frozen=True)
 class BandChoice:
@@ -81,14 +83,11 @@ EDGE_FRACTION = 0.1
 
 
 def taper_weights(n: int, taper: int) -> np.ndarray:
-    """Weights of ``n`` spectral bins with raised-cosine ramps of ``taper`` bins at each edge."""
-    w = np.ones(n)
-    t = min(taper, n // 2)
-    if t > 0:
-        ramp = 0.5 - 0.5 * np.cos(np.pi * (np.arange(t) + 0.5) / t)
-        w[:t] = ramp
-        w[n - t:] = ramp[::-1]
-    return w
+    """Weights of ``n`` spectral bins with raised-cosine ramps of ``taper`` bins at each edge.
+
+    Read-only and shared (:func:`.tables.taper`): multiply by it, do not write into it.
+    """
+    return tables.taper(n, taper)
 
 
 def band_bins(n_samples: int, sample_rate: float, low_hz: float, high_hz: float
@@ -163,7 +162,21 @@ def kurtogram(x: np.ndarray, sample_rate: float, max_level: int = 5,
     x = np.asarray(x, dtype=float)
     if x.ndim != 1 or x.size < 64:
         raise ValueError(f'x: need a 1-D block of >= 64 samples, got shape {x.shape}')
-    spectrum = sfft.rfft(x - x.mean())
+    return kurtogram_of_spectrum(sfft.rfft(x - x.mean()), x.size, sample_rate, max_level,
+                                 min_bandwidth_hz, max_hz)
+
+
+def kurtogram_of_spectrum(spectrum: np.ndarray, n_samples: int, sample_rate: float,
+                          max_level: int = 5, min_bandwidth_hz: float = 0.0,
+                          max_hz: float | None = None
+                          ) -> tuple[list[tuple[float, float, float, float]], BandChoice]:
+    """:func:`kurtogram` of the block whose rfft (mean removed) is ``spectrum``.
+
+    The analyzer has that rfft already (pre-whitened or not); going back to the block and
+    forward again would cost two FFTs for nothing. The bands of one level that have the same
+    number of bins are demodulated together (one 2-D inverse FFT, row by row the same numbers
+    as :func:`spectral_kurtosis_of_band` band by band).
+    """
     nyq = 0.5 * sample_rate if max_hz is None else min(max_hz, 0.5 * sample_rate)
     table = []
     best = None
@@ -172,10 +185,10 @@ def kurtogram(x: np.ndarray, sample_rate: float, max_level: int = 5,
         if width + 1e-9 < min_bandwidth_hz:
             continue
         level = math.log2(nb)
-        for b in range(nb):
-            lo, hi = b * width, (b + 1) * width
-            i0, i1 = band_bins(x.size, sample_rate, lo, hi)
-            k = spectral_kurtosis_of_band(spectrum, i0, i1)
+        edges = [(b * width, (b + 1) * width) for b in range(nb)]
+        bins = [band_bins(n_samples, sample_rate, lo, hi) for lo, hi in edges]
+        kurt = _level_kurtosis(spectrum, bins)
+        for (lo, hi), k in zip(edges, kurt, strict=True):
             table.append((level, lo, hi, k))
             if math.isfinite(k) and (best is None or k > best.kurtosis):
                 best = BandChoice(lo, hi, k, level)
@@ -183,3 +196,30 @@ def kurtogram(x: np.ndarray, sample_rate: float, max_level: int = 5,
         raise ValueError(f'min_bandwidth_hz: {min_bandwidth_hz:g} Hz leaves no kurtogram band '
                          f'(allowed: at most {nyq:g} Hz, the top of the band tree)')
     return table, best
+
+
+def _level_kurtosis(spectrum: np.ndarray, bins: list[tuple[int, int]]) -> list[float]:
+    """Spectral kurtosis of every band ``[i0, i1)`` of one level, bands of equal size batched."""
+    out = [float('nan')] * len(bins)
+    groups: dict[int, list[int]] = {}
+    for j, (i0, i1) in enumerate(bins):
+        if i1 - i0 >= 4:
+            groups.setdefault(i1 - i0, []).append(j)
+    for width, members in groups.items():
+        m = sfft.next_fast_len(2 * width)
+        padded = np.zeros((len(members), m), dtype=complex)
+        w = taper_weights(width, max(1, width // 20))
+        for row, j in enumerate(members):
+            i0 = bins[j][0]
+            np.multiply(spectrum[i0:i0 + width], w, out=padded[row, :width])
+        c = sfft.ifft(padded, axis=-1, overwrite_x=True)
+        edge = int(m * EDGE_FRACTION) // 2      # block edges left out, as in the single band
+        if edge:
+            c = c[:, edge:m - edge]
+        p = np.abs(c) ** 2
+        m2 = np.mean(p, axis=1)
+        m4 = np.mean(p * p, axis=1)
+        for row, j in enumerate(members):
+            out[j] = (float(m4[row] / (m2[row] * m2[row]) - 2.0) if m2[row] > 0.0
+                      else float('nan'))
+    return out

@@ -210,10 +210,12 @@ def _hann(n: int) -> np.ndarray:
     return w
 
 
+@functools.lru_cache(maxsize=32)
 def _band_weights(n: int, sample_rate: float, band: tuple[float, float]) -> np.ndarray:
     """Per rfft bin, the fraction of its width ``[f - df/2, f + df/2]`` inside ``band``.
 
-    ``df = sample_rate / n`` is the bin width, Hz.
+    ``df = sample_rate / n`` is the bin width, Hz. Read-only, cached per layout and band
+    (shared by every analyzer of the process; thread-safe).
     """
     df = sample_rate / n
     f = np.arange(n // 2 + 1) * df
@@ -221,6 +223,7 @@ def _band_weights(n: int, sample_rate: float, band: tuple[float, float]) -> np.n
     inside = np.minimum(hi, f + 0.5 * df) - np.maximum(lo, f - 0.5 * df)
     weights = np.clip(inside / df, 0.0, 1.0)
     weights[0] = 0.0            # the mean: no velocity, and no 1/f
+    weights.flags.writeable = False
     return weights
 
 
@@ -264,15 +267,69 @@ def velocity_rms(accel: np.ndarray, sample_rate: float, band: tuple[float, float
         raise ValueError(f'accel: {n} samples are too few for a velocity spectrum (>= 16)')
     if not 0.0 < lo < hi:
         raise ValueError(f'band: ({lo:g}, {hi:g}) Hz is not 0 < low < high')
-    w = _hann(n)
-    spectrum = sfft.rfft((x - x.mean()) * w)
-    f = np.arange(spectrum.size) * (sample_rate / n)
-    weights = _band_weights(n, sample_rate, (lo, hi))
-    one_sided = np.full(spectrum.size, 2.0)
-    if n % 2 == 0:
+    spectrum = sfft.rfft((x - x.mean()) * _hann(n))
+    k0, k1 = _band_slice(n, sample_rate, (lo, hi))
+    return _velocity_of_hann_bins(spectrum[k0:k1], k0, n, sample_rate, (lo, hi))
+
+
+def velocity_rms_of_spectrum(spectrum: np.ndarray, n_samples: int, sample_rate: float,
+                             band: tuple[float, float] = BAND_HZ) -> float:
+    """Compute :func:`velocity_rms` from the rfft of the block with its mean removed, unwindowed.
+
+    The analyzer has that rfft already. A periodic Hann window is, in the frequency domain,
+    the three-tap convolution ``Y[k] = X[k] / 2 - (X[k - 1] + X[k + 1]) / 4`` (the neighbours
+    beyond the rfft's ends by conjugate symmetry), so the Hann spectrum of the band's bins
+    follows without a second FFT; the result equals :func:`velocity_rms` to rounding.
+
+    Parameters
+    ----------
+    spectrum : numpy.ndarray, shape (n_samples // 2 + 1,)
+        ``rfft(accel - mean(accel))``, m/s^2.
+    n_samples : int
+        Block length (>= 16).
+    sample_rate : float
+        Hz.
+    band : (float, float)
+        As for :func:`velocity_rms`.
+    """
+    n = int(n_samples)
+    lo, hi = float(band[0]), float(band[1])
+    if n < 16:
+        raise ValueError(f'accel: {n} samples are too few for a velocity spectrum (>= 16)')
+    if not 0.0 < lo < hi:
+        raise ValueError(f'band: ({lo:g}, {hi:g}) Hz is not 0 < low < high')
+    k0, k1 = _band_slice(n, sample_rate, (lo, hi))
+    if k1 <= k0:
+        return 0.0
+    m = spectrum.size
+    idx = np.arange(k0 - 1, k1 + 1)
+    # X[-1] = conj X[1]; X[m] = conj X[m - 2] (n even) or conj X[m - 1] (n odd)
+    mirror = np.where(idx < 0, -idx, np.where(idx >= m, (2 * (m - 1) if n % 2 == 0
+                                                        else 2 * m - 1) - idx, idx))
+    nb = spectrum[mirror]
+    nb = np.where((idx < 0) | (idx >= m), np.conj(nb), nb)
+    hann_bins = 0.5 * nb[1:-1] - 0.25 * (nb[:-2] + nb[2:])
+    return _velocity_of_hann_bins(hann_bins, k0, n, sample_rate, (lo, hi))
+
+
+def _band_slice(n: int, sample_rate: float, band: tuple[float, float]) -> tuple[int, int]:
+    """Return the rfft bins ``[k0, k1)`` whose weight in ``band`` may be > 0 (one spare a side)."""
+    df = sample_rate / n
+    k0 = max(1, int(math.floor(band[0] / df - 0.5)))
+    k1 = min(n // 2 + 1, int(math.ceil(band[1] / df + 0.5)) + 1)
+    return k0, max(k0, k1)
+
+
+def _velocity_of_hann_bins(hann_bins: np.ndarray, k0: int, n: int, sample_rate: float,
+                           band: tuple[float, float]) -> float:
+    """Velocity r.m.s., mm/s, from the Hann spectrum's bins ``k0 ..`` (the bins of the band)."""
+    weights = _band_weights(n, sample_rate, band)[k0:k0 + hann_bins.size]
+    f = (np.arange(k0, k0 + hann_bins.size)) * (sample_rate / n)
+    one_sided = np.full(hann_bins.size, 2.0)
+    if n % 2 == 0 and k0 + hann_bins.size == n // 2 + 1:
         one_sided[-1] = 1.0     # the Nyquist bin has no mirror
     keep = weights > 0
-    power = np.abs(spectrum[keep]) ** 2 / (2 * np.pi * f[keep]) ** 2
+    power = np.abs(hann_bins[keep]) ** 2 / (2 * np.pi * f[keep]) ** 2
     mean_square = float(np.sum(one_sided[keep] * weights[keep] * power)) / n ** 2
     return 1000.0 * math.sqrt(mean_square / _HANN_MEAN_SQUARE)
 
@@ -345,7 +402,8 @@ class OverallLevel:
 
 
 def overall_level(accel: np.ndarray, sample_rate: float, boundaries: ZoneBoundaries | None = None,
-                  shaft_hz: float | None = None) -> OverallLevel:
+                  shaft_hz: float | None = None, spectrum: np.ndarray | None = None
+                  ) -> OverallLevel:
     """Velocity r.m.s., zone, kurtosis and crest factor of one acceleration window.
 
     Parameters
@@ -358,6 +416,9 @@ def overall_level(accel: np.ndarray, sample_rate: float, boundaries: ZoneBoundar
         Zone boundaries; default ISO 20816-3 group 2, rigid.
     shaft_hz : float or None
         Shaft speed, Hz; below 10 Hz (600 r/min) the band starts at 2 Hz.
+    spectrum : numpy.ndarray, optional
+        ``rfft(accel - mean(accel))`` if the caller has it (the velocity is then taken from it,
+        :func:`velocity_rms_of_spectrum`, without another FFT).
 
     Returns
     -------
@@ -366,7 +427,8 @@ def overall_level(accel: np.ndarray, sample_rate: float, boundaries: ZoneBoundar
     boundaries = boundaries or ZoneBoundaries()
     lo, hi = band_for_speed(shaft_hz)
     band = (lo, min(hi, 0.5 * sample_rate))
-    v = velocity_rms(accel, sample_rate, band)
+    v = (velocity_rms(accel, sample_rate, band) if spectrum is None else
+         velocity_rms_of_spectrum(spectrum, np.size(accel), sample_rate, band))
     zone = boundaries.zone(v)
     kurt, crest = _kurtosis_and_crest(accel)
     return OverallLevel(velocity_rms_mm_s=v, band_hz=band, zone=zone, level=ZONE_LEVEL[zone],

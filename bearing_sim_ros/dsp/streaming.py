@@ -31,13 +31,26 @@ from .ball import (
     EnvelopeAverage,
     ball_mode,
     cage_comb_suspicion,
-    envelope_power_spectrum,
+    full_band_squared_envelope,
+    power_of_squared_envelope,
 )
+from .band_tracker import BandTracker
 from .config import AnalyzerConfig
 from .detection import OK, WARN, AlarmStateMachine, ModeDetection, detect_all
-from .envelope import band_analytic_signal, prewhiten_spectrum, ses_of_squared_envelope
+from .envelope import (
+    band_analytic_signal,
+    prewhiten_spectrum,
+    ses_of_squared_envelope,
+    squared_magnitude,
+)
 from .frequencies import MODES, FaultLine, fault_lines
-from .kurtogram import BandChoice, band_bins, kurtogram, spectral_kurtosis_of_band
+from .kurtogram import (
+    EDGE_FRACTION,
+    BandChoice,
+    band_bins,
+    kurtogram_of_spectrum,
+    spectral_kurtosis_of_band,
+)
 from .level import OverallLevel, overall_level
 
 
@@ -118,10 +131,53 @@ def _best_wide_band(table, min_bw: float) -> BandChoice | None:
     return best
 
 
-def _ses(spectrum: np.ndarray, n: int, sample_rate: float, band: BandChoice
-         ) -> tuple[np.ndarray, np.ndarray]:
-    z = band_analytic_signal(spectrum, n, sample_rate, (band.low_hz, band.high_hz))
-    return ses_of_squared_envelope(np.abs(z) ** 2, sample_rate)
+def _ses(spectrum: np.ndarray, n: int, sample_rate: float, band: BandChoice,
+         full: _FullBand | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Frequencies, SES amplitude and squared envelope of ``band`` of ``spectrum``.
+
+    The whole band ``0 .. band.max_fraction x sample_rate`` of the whitened spectrum is what the
+    ball mode demodulates every window: when ``band`` is that one (and ``spectrum`` that
+    whitened one, ``full.shared``), its squared envelope is taken from there, not recomputed.
+    """
+    if full is not None and full.shared and (band.low_hz, band.high_hz) == (0.0, full.top_hz):
+        env2 = full.env2
+    else:
+        env2 = squared_magnitude(band_analytic_signal(spectrum, n, sample_rate,
+                                                      (band.low_hz, band.high_hz)))
+    freqs, amp = ses_of_squared_envelope(env2, sample_rate)
+    return freqs, amp, env2
+
+
+@dataclass(frozen=True)
+class _FullBand:
+    """The whitened whole band of one window.
+
+    Its squared envelope (the ball mode's input) and its spectral kurtosis (the band tracker's
+    change detector).
+    """
+
+    env2: np.ndarray
+    top_hz: float
+    bins: int
+    kurtosis: float
+    shared: bool
+    """Whether the race path demodulates the same (whitened) spectrum."""
+
+
+def envelope_kurtosis(env2: np.ndarray) -> float:
+    """Spectral kurtosis ``E|z|^4 / (E|z|^2)^2 - 2`` from a squared envelope ``|z|^2``.
+
+    The central ``1 - EDGE_FRACTION`` of the block, as :func:`.kurtogram.spectral_kurtosis_of_band`
+    (the block edges' periodic-wrap pulse left out). Sampled at the block's rate instead of the
+    kurtogram's 2x-oversampled band envelope: the same statistic, the two estimates differ by
+    much less than their scatter.
+    """
+    edge = int(env2.size * EDGE_FRACTION) // 2
+    p = env2[edge:env2.size - edge] if edge else env2
+    m2 = float(np.mean(p))
+    if not m2 > 0.0:
+        return float('nan')
+    return float(np.mean(p * p)) / (m2 * m2) - 2.0
 
 
 def ses_kurtosis(freqs: np.ndarray, amp: np.ndarray, fmax_hz: float) -> float:
@@ -143,7 +199,8 @@ def ses_kurtosis(freqs: np.ndarray, amp: np.ndarray, fmax_hz: float) -> float:
 
 def analyze_block(x: np.ndarray, sample_rate: float, config: AnalyzerConfig,
                   shaft_hz: float | None, average: EnvelopeAverage | None = None,
-                  alarm_levels: dict[str, int] | None = None) -> BlockAnalysis:
+                  alarm_levels: dict[str, int] | None = None,
+                  band_tracker: BandTracker | None = None) -> BlockAnalysis:
     """Select the band, demodulate and look for every fault mode in one block.
 
     Parameters
@@ -162,6 +219,9 @@ def analyze_block(x: np.ndarray, sample_rate: float, config: AnalyzerConfig,
         only if ``ball.average_s`` asks for no more than one window).
     alarm_levels : dict, optional
         Current alarm level per mode (a race or cage alarm explains ball lines away).
+    band_tracker : BandTracker, optional
+        The stream's held kurtogram band (:mod:`.band_tracker`): the band is selected again
+        only when the tracker says so. Without one it is selected in every block.
 
     Returns
     -------
@@ -173,46 +233,95 @@ def analyze_block(x: np.ndarray, sample_rate: float, config: AnalyzerConfig,
         If a fixed band does not fit below sample_rate / 2 (names ``band.high_hz``).
     """
     x = np.asarray(x, dtype=float)
-    n = x.size
+    return analyze_spectrum(sfft.rfft(x - x.mean()), x.size, sample_rate, config, shaft_hz,
+                            average, alarm_levels, band_tracker)
+
+
+def analyze_spectrum(raw: np.ndarray, n: int, sample_rate: float, config: AnalyzerConfig,
+                     shaft_hz: float | None, average: EnvelopeAverage | None = None,
+                     alarm_levels: dict[str, int] | None = None,
+                     band_tracker: BandTracker | None = None) -> BlockAnalysis:
+    """:func:`analyze_block` of the block of ``n`` samples whose ``rfft(x - mean(x))`` is ``raw``.
+
+    The pre-whitening is computed once and shared by the race path and the ball mode.
+    """
     lines = fault_lines(config.geometry, shaft_hz) if shaft_hz else {}
-    spectrum = sfft.rfft(x - x.mean())
-    if config.prewhiten:
-        spectrum = prewhiten_spectrum(spectrum)
+    white = prewhiten_spectrum(raw) if (config.prewhiten or lines) else raw
+    spectrum = white if config.prewhiten else raw
     nyq = 0.5 * sample_rate
     top = config.band_max_fraction * sample_rate   # usable top of the acquisition's band
+    full = None
+    if lines:
+        env2 = full_band_squared_envelope(white, n, sample_rate, top)
+        i0, i1 = band_bins(n, sample_rate, 0.0, top)
+        full = _FullBand(env2, top, i1 - i0, envelope_kurtosis(env2), config.prewhiten)
     if config.band_mode == 'fixed':
         lo, hi = config.band
         if not 0 <= lo < hi <= nyq:
             raise ValueError(f'band.high_hz: fixed band {lo:g}..{hi:g} Hz does not fit below '
-                             f"fs/2 = {nyq:g} Hz at this stream's sample rate")
+                             f"Nyquist (sample_rate/2) = {nyq:g} Hz at this stream's "
+                             'sample rate')
         i0, i1 = band_bins(n, sample_rate, lo, hi)
         band = BandChoice(lo, hi, spectral_kurtosis_of_band(spectrum, i0, i1), float('nan'))
     elif config.band_mode == 'full':
         i0, i1 = band_bins(n, sample_rate, 0.0, top)
         band = BandChoice(0.0, top, spectral_kurtosis_of_band(spectrum, i0, i1), 0.0)
     else:
-        # The kurtogram works on the (possibly pre-whitened) block itself.
-        xk = sfft.irfft(spectrum, n=n) if config.prewhiten else x
-        table, band = kurtogram(xk, sample_rate, config.kurtogram_max_level,
-                                min(narrow_min_bandwidth(config, lines), top), max_hz=top)
-        if config.kurtogram_min_bandwidth_hz <= 0 and lines:
-            # Two candidates: the most impulsive band of any admissible width, and the most
-            # impulsive wide band; keep the one whose envelope spectrum is more line-like.
-            wide = _best_wide_band(table, min(auto_min_bandwidth(config, lines), top))
-            if wide is not None and wide != band:
-                fmax = _roi_hz(config, lines)
-                cands = [(b, *_ses(spectrum, n, sample_rate, b)) for b in (band, wide)]
-                band, freqs, amp = max(cands, key=lambda c: ses_kurtosis(c[1], c[2], fmax))
-                return _detected(spectrum, n, sample_rate, config, band, freqs, amp, lines,
-                                 average, alarm_levels)
-    freqs, amp = _ses(spectrum, n, sample_rate, band)
-    return _detected(spectrum, n, sample_rate, config, band, freqs, amp, lines, average,
+        band, freqs, amp = _kurtogram_band(spectrum, n, sample_rate, config, lines, shaft_hz,
+                                           full, band_tracker)
+        return _detected(white, n, sample_rate, config, band, freqs, amp, lines, full,
+                         average, alarm_levels)
+    freqs, amp, _ = _ses(spectrum, n, sample_rate, band, full)
+    return _detected(white, n, sample_rate, config, band, freqs, amp, lines, full, average,
                      alarm_levels)
 
 
-def _detected(spectrum: np.ndarray, n: int, sample_rate: float, config: AnalyzerConfig,
+def _kurtogram_band(spectrum: np.ndarray, n: int, sample_rate: float, config: AnalyzerConfig,
+                    lines: dict[str, FaultLine], shaft_hz: float | None,
+                    full: _FullBand | None, tracker: BandTracker | None
+                    ) -> tuple[BandChoice, np.ndarray, np.ndarray]:
+    """Return the kurtogram band (held by ``tracker`` while the signal stays the same), its SES."""
+    reason = None
+    if tracker is not None:
+        if full is None or shaft_hz is None:
+            tracker.reset()                  # no speed: nothing to hold the band for
+        else:
+            reason = tracker.stale(shaft_hz, full.kurtosis, config.detector.tolerance,
+                                   config.hop_s)
+            held = tracker.held
+            if reason is None and held is not None:
+                freqs, amp, env2 = _ses(spectrum, n, sample_rate, held.band, full)
+                now = replace(held.band, kurtosis=envelope_kurtosis(env2))
+                reason = tracker.band_stale(now.kurtosis)
+                if reason is None:
+                    return now, freqs, amp
+    top = config.band_max_fraction * sample_rate
+    table, band = kurtogram_of_spectrum(spectrum, n, sample_rate, config.kurtogram_max_level,
+                                        min(narrow_min_bandwidth(config, lines), top),
+                                        max_hz=top)
+    chosen: tuple[np.ndarray, np.ndarray] | None = None
+    if config.kurtogram_min_bandwidth_hz <= 0 and lines:
+        # Two candidates: the most impulsive band of any admissible width, and the most
+        # impulsive wide band; keep the one whose envelope spectrum is more line-like.
+        wide = _best_wide_band(table, min(auto_min_bandwidth(config, lines), top))
+        if wide is not None and wide != band:
+            fmax = _roi_hz(config, lines)
+            cands = [(b, *_ses(spectrum, n, sample_rate, b, full)[:2]) for b in (band, wide)]
+            best = max(cands, key=lambda c: ses_kurtosis(c[1], c[2], fmax))
+            band, chosen = best[0], (best[1], best[2])
+    if chosen is None:
+        chosen = _ses(spectrum, n, sample_rate, band, full)[:2]
+    freqs, amp = chosen
+    if tracker is not None and reason is not None and full is not None and shaft_hz is not None:
+        tracker.hold(band, band_bins(n, sample_rate, band.low_hz, band.high_hz), shaft_hz,
+                     full.kurtosis, full.bins, reason)
+    return band, freqs, amp
+
+
+def _detected(white: np.ndarray, n: int, sample_rate: float, config: AnalyzerConfig,
               band: BandChoice, freqs: np.ndarray, amp: np.ndarray,
-              lines: dict[str, FaultLine], average: EnvelopeAverage | None,
+              lines: dict[str, FaultLine], full: _FullBand | None,
+              average: EnvelopeAverage | None,
               alarm_levels: dict[str, int] | None) -> BlockAnalysis:
     """Race and cage modes from the window's SES, the ball mode from the averaged envelope.
 
@@ -227,10 +336,10 @@ def _detected(spectrum: np.ndarray, n: int, sample_rate: float, config: Analyzer
     """
     if not lines:
         return BlockAnalysis(freqs, amp, band, lines, {})
+    assert full is not None     # computed whenever there are lines
     det = config.detector
     window = detect_all(freqs, amp, {m: ln for m, ln in lines.items() if m != 'ball'}, det)
-    white = spectrum if config.prewhiten else prewhiten_spectrum(spectrum)
-    power = envelope_power_spectrum(white, n, sample_rate, config.band_max_fraction * sample_rate)
+    power = power_of_squared_envelope(full.env2)
     df = float(freqs[1] - freqs[0])
     top_ratio = 2.0 * lines['ball'].fundamental_hz / lines['ball'].shaft_hz
     needed = config.ball.segments(config.window_s, config.hop_s)
@@ -359,6 +468,10 @@ class StreamingAnalyzer:
     ----------
     config : AnalyzerConfig, optional
         Settings; defaults to ``AnalyzerConfig()`` (1 s window, 0.5 s hop, kurtogram band).
+    band_tracker : BandTracker, optional
+        When the kurtogram band is selected again (:mod:`.band_tracker`); default
+        ``BandTracker()``. ``BandTracker(max_age_windows=1)`` selects it in every window.
+        Per stream: never give two analyzers the same one.
 
     Examples
     --------
@@ -370,11 +483,13 @@ class StreamingAnalyzer:
     [0, 0, 0, 0, 0, 0, 0, 0, 0, 1]
     """
 
-    def __init__(self, config: AnalyzerConfig | None = None):
+    def __init__(self, config: AnalyzerConfig | None = None,
+                 band_tracker: BandTracker | None = None):
         self.config = config or AnalyzerConfig()
         self.alarms = {m: AlarmStateMachine(self.config.raise_after, self.config.clear_after)
                        for m in MODES}
         self._ball_average = EnvelopeAverage(self._ball_segments(self.config))
+        self.band_tracker = band_tracker or BandTracker()
         self._clear_window()
 
     @staticmethod
@@ -383,6 +498,7 @@ class StreamingAnalyzer:
 
     def _clear_window(self) -> None:
         self._ball_average.reset()      # never average across a gap, reset or new layout
+        self.band_tracker.reset()       # nor hold a band across one
         self._start_ns: int | None = None
         self._sample_rate: float | None = None
         self._count = 0
@@ -427,6 +543,7 @@ class StreamingAnalyzer:
             self._ball_average = EnvelopeAverage(self._ball_segments(config))
         for sm in self.alarms.values():
             sm.raise_after, sm.clear_after = config.raise_after, config.clear_after
+        self.band_tracker.reset()       # the band rules (max level, widths, CPW) may differ
         layout_changed = (old.window_samples, old.hop_samples, old.channel) != (
             config.window_samples, config.hop_samples, config.channel)
         if layout_changed:
@@ -500,8 +617,8 @@ class StreamingAnalyzer:
                 and sample_rate > 0):
             raise ValueError(f'sample_rate: must be a finite number > 0 Hz, got {sample_rate!r}')
         if self.config.band_mode == 'fixed' and self.config.band[1] > 0.5 * sample_rate:
-            raise ValueError(f'band.high_hz: {self.config.band[1]:g} Hz is above fs/2 = '
-                             f'{0.5 * sample_rate:g} Hz of this stream')
+            raise ValueError(f'band.high_hz: {self.config.band[1]:g} Hz is above Nyquist '
+                             f'(sample_rate/2) = {0.5 * sample_rate:g} Hz of this stream')
         if shaft_hz is not None and not (isinstance(shaft_hz, (int, float, np.floating))
                                          and math.isfinite(shaft_hz) and shaft_hz > 0):
             shaft_hz = None
@@ -563,12 +680,14 @@ class StreamingAnalyzer:
             return WindowResult(start, end, sample_rate, empty, empty,
                                 BandChoice(0.0, 0.0, float('nan'), float('nan')), shaft_hz,
                                 False, {}, self.levels, (), problem)
-        overall = overall_level(block, sample_rate, cfg.zone_boundaries, shaft_hz)
+        raw = sfft.rfft(block - block.mean())   # one FFT for the level and the analysis
+        overall = overall_level(block, sample_rate, cfg.zone_boundaries, shaft_hz, spectrum=raw)
         if shaft_hz is not None:
             problem = speed_problem(cfg, shaft_hz, sample_rate, block.size)
             if problem is not None:
                 shaft_hz = None
-        res = analyze_block(block, sample_rate, cfg, shaft_hz, self._ball_average, self.levels)
+        res = analyze_spectrum(raw, block.size, sample_rate, cfg, shaft_hz, self._ball_average,
+                               self.levels, self.band_tracker)
         keep = res.freqs_hz <= cfg.spectrum_max_hz
         changed = []
         trusted = bool(res.detections)
