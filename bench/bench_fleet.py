@@ -2,6 +2,10 @@
 # SPDX-License-Identifier: Apache-2.0
 """Fleet: N namespaced bearings, each with its own analyzer, one recorder for all, real time.
 
+Two layouts: a ``bearing_sim`` and an ``envelope_analyzer`` process per bearing (default), or
+``--fleet``: one ``bearing_fleet`` process for all sims and one ``analyzer_fleet`` for all
+analyzers (issue 15), which also prints the memory each added bearing costs.
+
 For N = 1, 2, ... ``--max-n``: N ``bearing_sim`` processes (``/fleet/b<i>``, outer-race
 defect), N ``envelope_analyzer`` processes in the same namespaces and one recorder recording
 ``/fleet/`` and ``/diagnostics``. After every sim's stream status has been seen and a 10 s
@@ -17,6 +21,7 @@ on a VM whose scheduler stalls by itself (see the host baseline, printed first, 
 ``bench_sim_node.py``'s) an occasional overrun is the host's, not the node's.
 
     .venv/bin/python bench/bench_fleet.py [--max-n 6] [--seconds 20]
+    .venv/bin/python bench/bench_fleet.py --fleet [--sizes 8,16,24,32] [--seconds 600]
 """
 
 import argparse
@@ -41,7 +46,24 @@ SETTLE_S = 10.0
 
 
 
-def run(n: int, seconds: float, node, executor, work: str) -> tuple[bool, int]:
+def rss_mb(pid: int) -> float:
+    """Resident set size of a process, MB."""
+    with open(f'/proc/{pid}/status') as fh:
+        for line in fh:
+            if line.startswith('VmRSS:'):
+                return int(line.split()[1]) / 1024
+    return float('nan')
+
+
+def write_fleet_file(path: str, names: list[str]) -> None:
+    """Write a fleet file for bearing_fleet/analyzer_fleet: every bearing an outer race."""
+    with open(path, 'w') as fh:
+        for ns in names:
+            fh.write(f'{ns}/bearing_sim:\n  ros__parameters:\n    defect.location: outer\n')
+
+
+def run(n: int, seconds: float, node, executor, work: str,
+        fleet: bool = False) -> tuple[bool, int, float]:
     from diagnostic_msgs.msg import DiagnosticArray
 
     stats = {}
@@ -62,9 +84,18 @@ def run(n: int, seconds: float, node, executor, work: str) -> tuple[bool, int]:
 
     names = [f'/fleet/b{i}' for i in range(n)]
     rec = popen(pipeline.recorder_args('/fleet', bag, topics="['/fleet/', '/diagnostics']"))
-    analyzers = [popen(pipeline.analyzer_args(ns)) for ns in names]
-    time.sleep(2.0)
-    sims = [popen(pipeline.sim_args(ns, 'defect.location:=outer')) for ns in names]
+    if fleet:
+        fleet_file = os.path.join(work, f'fleet{n}.yaml')
+        write_fleet_file(fleet_file, names)
+        analyzers = [popen([sys.executable, '-m', 'bearing_sim_ros.nodes.analyzer_fleet',
+                            '--ros-args', '--params-file', fleet_file])]
+        time.sleep(2.0)
+        sims = [popen([sys.executable, '-m', 'bearing_sim_ros.nodes.bearing_fleet',
+                       '--ros-args', '--params-file', fleet_file])]
+    else:
+        analyzers = [popen(pipeline.analyzer_args(ns)) for ns in names]
+        time.sleep(2.0)
+        sims = [popen(pipeline.sim_args(ns, 'defect.location:=outer')) for ns in names]
     everyone = [rec, *analyzers, *sims]
     try:
         deadline = time.monotonic() + 90
@@ -84,6 +115,7 @@ def run(n: int, seconds: float, node, executor, work: str) -> tuple[bool, int]:
                                                    for v in stats.values()))
         wall = time.monotonic() - wall0
         cpu = {p.pid: (cpu_seconds(p.pid) - cpu0[p.pid]) / wall for p in everyone}
+        memory = {p.pid: rss_mb(p.pid) for p in everyone}
     finally:
         for p in sims:
             pipeline.stop(p)
@@ -113,18 +145,26 @@ def run(n: int, seconds: float, node, executor, work: str) -> tuple[bool, int]:
           f'{"contiguous" if contiguous else "NOT contiguous"}; analyzer gaps/resets/rejects '
           f'{resets}{"; no analyzer status from " + str(no_status) if no_status else ""}; CPU '
           f'sims {cpu_sim:.0f} %, analyzers {cpu_ana:.0f} %, recorder {cpu[rec.pid] * 100:.0f} '
-          f'% of one core; load avg {os.getloadavg()[0]:.2f} -> '
+          f'% of one core; RSS sims {sum(memory[p.pid] for p in sims):.0f} MB, analyzers '
+          f'{sum(memory[p.pid] for p in analyzers):.0f} MB, recorder {memory[rec.pid]:.0f} MB; '
+          f'load avg {os.getloadavg()[0]:.2f} -> '
           f'{"real time" if ok else "NOT real time"}', flush=True)
-    return ok, overruns
+    return ok, overruns, sum(memory[p.pid] for p in [*sims, *analyzers])
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--max-n', type=int, default=6)
+    parser.add_argument('--fleet', action='store_true',
+                        help='one bearing_fleet and one analyzer_fleet process for all bearings '
+                             '(default: a sim and an analyzer process per bearing)')
+    parser.add_argument('--sizes', default='',
+                        help='comma-separated N to run (default 1..--max-n; with --fleet '
+                             '8,16,24,32)')
     parser.add_argument('--seconds', type=float, default=20.0)
     parser.add_argument('--baseline-seconds', type=float, default=30.0)
     parser.add_argument('--keep-going', action='store_true',
-                        help='run every N up to --max-n even after one fails')
+                        help='run every N even after one fails')
     args = parser.parse_args()
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
@@ -136,14 +176,18 @@ def main() -> None:
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     work = tempfile.mkdtemp(prefix='bearing_sim_fleet_')
+    sizes = ([int(v) for v in args.sizes.split(',')] if args.sizes
+             else [8, 16, 24, 32] if args.fleet else list(range(1, args.max_n + 1)))
     best = best_clean = 0
+    held = clean = True
+    memory: dict[int, float] = {}
     try:
-        for n in range(1, args.max_n + 1):
-            ok, overruns = run(n, args.seconds, node, executor, work)
-            if ok and best == n - 1:
-                best = n
-                if overruns == 0 and best_clean == n - 1:
-                    best_clean = n
+        for n in sizes:
+            ok, overruns, memory[n] = run(n, args.seconds, node, executor, work, args.fleet)
+            held = held and ok              # every size up to this one held
+            clean = clean and held and overruns == 0
+            best = n if held else best
+            best_clean = n if clean else best_clean
             if not ok and not args.keep_going:
                 break
     finally:
@@ -151,8 +195,14 @@ def main() -> None:
         node.destroy_node()
         rclpy.shutdown()
         shutil.rmtree(work, ignore_errors=True)
-    print(f'largest fleet in real time without drops (lag p99 < 1 batch, no backlog): N = '
+    mode = ('one fleet process each for sims and analyzers' if args.fleet
+            else 'processes per bearing')
+    print(f'{mode}: largest N in real time without drops (lag p99 < 1 batch, no backlog): N = '
           f'{best}; of those, with not a single overrun in the window: N = {best_clean}')
+    if len(memory) >= 2:
+        low, high = min(memory), max(memory)
+        print(f'memory (sims + analyzers RSS) per added bearing between N = {low} and {high}: '
+              f'{(memory[high] - memory[low]) / (high - low):.1f} MB')
 
 
 if __name__ == '__main__':

@@ -19,15 +19,15 @@ from bearing_sim_ros.dsp import config as dsp_config
 from bearing_sim_ros.fleet import FleetFileError, bearings_of
 from bearing_sim_ros.nodes.bearing_fleet import make_in_namespaces
 from bearing_sim_ros.nodes.envelope_analyzer import EnvelopeAnalyzer
-from bearing_sim_ros.nodes.runtime import exit_if_help, params_files, spin_nodes
+from bearing_sim_ros.nodes.runtime import events_executor, exit_if_help, params_files, spin_nodes
 
 
-def analyzer_namespaces(files: list[str]) -> list[str]:
-    """Namespaces of the analyzers: their own entries, else the bearings'."""
+def analyzer_namespaces(files: list[str]) -> tuple[list[str], bool]:
+    """Namespaces of the analyzers: their own entries, else the bearings' (then False)."""
     try:
-        return bearings_of(files, 'envelope_analyzer')
+        return bearings_of(files, 'envelope_analyzer'), True
     except FleetFileError:
-        return bearings_of(files, 'bearing_sim')
+        return bearings_of(files, 'bearing_sim'), False
 
 
 def main(args=None) -> None:
@@ -35,12 +35,14 @@ def main(args=None) -> None:
     argv = sys.argv[1:] if args is None else list(args)
     exit_if_help(argv, __doc__, 'analyzer_fleet', dsp_config.SPECS.values())
     try:
-        namespaces = analyzer_namespaces(params_files(argv))
+        namespaces, own_entries = analyzer_namespaces(params_files(argv))
     except FleetFileError as err:
         print(f'analyzer_fleet: {err}', file=sys.stderr)
         sys.exit(2)
+    # A file with only bearing entries is the plant's list, not the analyzers' parameters.
     sys.exit(spin_nodes(lambda: make_in_namespaces(namespaces, EnvelopeAnalyzer), args=argv,
-                        name='analyzer_fleet'))
+                        name='analyzer_fleet', executor_factory=events_executor,
+                        check_files=own_entries))
 
 
 if __name__ == '__main__':

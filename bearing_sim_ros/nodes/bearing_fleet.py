@@ -31,7 +31,13 @@ from bearing_sim_ros.fleet import FleetFileError, bearings_of
 from bearing_sim_ros.model.params import SPECS
 from bearing_sim_ros.nodes.bearing_sim import BearingSimNode, read_only
 from bearing_sim_ros.nodes.descriptors import NodeParameterError
-from bearing_sim_ros.nodes.runtime import exit_if_help, params_files, spin_nodes, split_arguments
+from bearing_sim_ros.nodes.runtime import (
+    events_executor,
+    exit_if_help,
+    params_files,
+    spin_nodes,
+    split_arguments,
+)
 from bearing_sim_ros.pacing import PacedLoop
 from bearing_sim_ros.signals import StopRequest
 
@@ -125,7 +131,8 @@ def main(args=None) -> None:
 
     # rcl reads only what follows --ros-args, so --threads can stay in the list.
     sys.exit(spin_nodes(lambda: make_in_namespaces(namespaces, paced=False), args=argv,
-                        on_stop=report, run=run_paced(threads), name='bearing_fleet'))
+                        on_stop=report, run=run_paced(threads), name='bearing_fleet',
+                        executor_factory=events_executor))
 
 
 if __name__ == '__main__':

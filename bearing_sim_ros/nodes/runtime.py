@@ -17,7 +17,7 @@ import inspect
 import re
 import sys
 import time
-from typing import TypeVar
+from typing import TypeVar, cast
 
 import rclpy
 from rclpy.clock import ROSClock
@@ -168,11 +168,27 @@ def spin_until_stopped(duration: float | None = None) -> Run:
     return run
 
 
+def events_executor() -> SingleThreadedExecutor:
+    """Return rclpy's EventsExecutor (``rclpy.experimental``, C++), typed as an executor.
+
+    The fleets host tens of nodes in one process: ``SingleThreadedExecutor`` rebuilds its wait
+    set from every entity (subscriptions, their QoS events, services, timers) on each wake-up,
+    in Python, so its cost per message grows with the number of nodes (measured: 8 analyzers,
+    25 % of a core against 11 % with this executor). The EventsExecutor dispatches each event
+    directly. Its Jazzy version cannot call a subscription callback that takes the message
+    info, so only nodes without one (``bearing_sim``, ``envelope_analyzer``) run on it.
+    """
+    from rclpy.experimental import EventsExecutor
+    return cast(SingleThreadedExecutor, EventsExecutor())
+
+
 def spin_nodes(make_nodes: Callable[[], Sequence[Node]], args=None,
                on_stop: Callable[[Sequence[Node], SingleThreadedExecutor], int | None] | None
                = None, duration: float | None = None, run: Run | None = None,
                failures: Mapping[type[BaseException] | tuple[type[BaseException], ...], int]
-               | None = None, name: str = 'main') -> int:
+               | None = None, name: str = 'main',
+               executor_factory: Callable[[], SingleThreadedExecutor] = SingleThreadedExecutor,
+               check_files: bool = True) -> int:
     """Create nodes with ``make_nodes``, run them until they end, tear everything down.
 
     Parameters
@@ -193,6 +209,12 @@ def spin_nodes(make_nodes: Callable[[], Sequence[Node]], args=None,
         text is logged as one error line (by the logger ``name``).
     name : str, optional
         Logger name of that line (the executable).
+    executor_factory : callable, optional
+        Makes the executor (default ``SingleThreadedExecutor``; the fleets use
+        :func:`events_executor`).
+    check_files : bool, optional
+        Warn about ``--params-file`` files with no entry for a node (off where a file is
+        knowingly meant for other nodes).
 
     Returns
     -------
@@ -206,7 +228,7 @@ def spin_nodes(make_nodes: Callable[[], Sequence[Node]], args=None,
         print(error, file=sys.stderr)
         return 2
     stop = stop_on_signals()
-    executor = SingleThreadedExecutor()
+    executor = executor_factory()
     nodes: Sequence[Node] = ()
     status = 0
     known = tuple(failures.items()) if failures else ()
@@ -219,7 +241,8 @@ def spin_nodes(make_nodes: Callable[[], Sequence[Node]], args=None,
             return next(code for kind, code in known if isinstance(err, kind))
         files = params_files(sys.argv[1:] if args is None else args)
         for node in nodes:
-            warn_files_without_entry(node, files)
+            if check_files:
+                warn_files_without_entry(node, files)
             executor.add_node(node)
         status = (run or spin_until_stopped(duration))(nodes, executor, stop)
     except ExternalShutdownException:
