@@ -8,12 +8,14 @@ batches for the node and for this). :func:`analyze_bag` runs the envelope analyz
 :class:`~bearing_sim_ros.dsp.streaming.StreamingAnalyzer` over a bag's accel stream, with the
 analyzer's own parameters (:mod:`bearing_sim_ros.dsp.config`) when given;
 :func:`analyze_batches` runs the same path over batches held in memory (``bearing-sim
-benchmark-cwru``).
+benchmark-cwru``). Reading and analysis are two steps: :func:`read_bag_streams` checks a bag
+and yields its batches with their speed and sample rate (:meth:`BagStreams.batches`),
+:class:`StreamsAnalysis` turns batches into reports without I/O.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
 import math
 import os
@@ -389,6 +391,10 @@ def analyze_bag_streams(path: str, progress: Callable[[float], None] | None = No
     so; a stream with neither is refused. Sample rate from the metadata or from the batch
     stamps, bearing geometry from the metadata when present.
 
+    The reading (:func:`read_bag_streams`: checks, speeds, rate, notes; the batches decoded by
+    :meth:`BagStreams.batches`) and the analysis (:class:`StreamsAnalysis`) are separate
+    steps; this feeds one into the other.
+
     Raises
     ------
     OfflineError
@@ -396,12 +402,162 @@ def analyze_bag_streams(path: str, progress: Callable[[float], None] | None = No
         records that disagree, parameters the schema refuses (for this bag's rate and
         geometry).
     """
-    from rosbags.typesys import Stores, get_typestore
-
     from .bag.errors import BagError
-    from .bag.layout import LayoutError, decode_points, stamp_ns
+    from .bag.layout import LayoutError
+
+    bag = read_bag_streams(path, namespaces, parameters)
+    analysis = StreamsAnalysis(bag)
+    try:
+        for batch in bag.batches(progress):
+            analysis.push(batch)
+    except BagError as err:
+        raise OfflineError(str(err)) from None
+    except (LayoutError, ValueError, KeyError, AttributeError) as err:
+        raise OfflineError(f'{path}: cannot decode {bag.last_topic}: {err}') from None
+    return analysis.finish()
+
+
+@dataclass(frozen=True)
+class Batch:
+    """One ``vibration/accel`` batch as the analysis takes it."""
+
+    topic: str
+    """The accel topic it came from."""
+    points: np.ndarray
+    """``(N, 2)`` float32, columns ``accel_x``, ``accel_y``, m/s^2."""
+    stamp_ns: int
+    """Stamp of its first sample."""
+    sample_rate: float
+    """Hz: the given, the recorded, or the one inferred from the stream's first stamps."""
+    shaft_hz: float | None
+    """Shaft speed at this batch (latest speed message, or the recorded/fallback one), Hz."""
+
+
+class SampleRate:
+    """The sample rate of one stream: the known one, else from its first two batches' stamps.
+
+    Without a known rate the first batch is held until the second gives ``N / (t1 - t0)``
+    (rounded to a whole Hz); a stream with a single batch then yields nothing.
+    """
+
+    def __init__(self, sample_rate: float, topic: str, path: str):
+        self.sample_rate, self.topic, self.path = sample_rate, topic, path
+        self.held: list[tuple[np.ndarray, int, float | None]] = []
+
+    def feed(self, points: np.ndarray, stamp: int, shaft_hz: float | None) -> list[Batch]:
+        """Return the batches ready for analysis once this one has come (0, 1 or 2)."""
+        if not self.sample_rate:
+            self.held.append((points, stamp, shaft_hz))
+            if len(self.held) < 2:
+                return []
+            dt = self.held[1][1] - self.held[0][1]
+            if dt <= 0:
+                raise OfflineError(f'{self.path}: {self.topic} stamps do not increase; no '
+                                   'sample rate in the metadata either')
+            self.sample_rate = float(int(round(len(self.held[0][0]) * 1e9 / dt)))
+        held, self.held = self.held or [(points, stamp, shaft_hz)], []
+        return [Batch(self.topic, pts, st, self.sample_rate, sh) for pts, st, sh in held]
+
+
+@dataclass
+class StreamSource:
+    """One ``vibration/accel`` stream of a bag, as the reading found it."""
+
+    namespace: str
+    accel: str
+    """Its accel topic."""
+    speed: str | None
+    """The ``vibration/shaft_speed`` of its namespace, if the bag has one."""
+    fixed_shaft_hz: float | None
+    """Without a speed topic: the recorded (or ``speed_fallback_rpm``) speed, Hz."""
+    speed_source: str
+    """What the report says its speed came from."""
+    notes: list[str] = field(default_factory=list)
+    """Notes for the report: parameters not used or replacing recorded values, the speed."""
+    latest_shaft_hz: float | None = None
+    """The latest speed message read so far, Hz (None: none, or not turning)."""
+
+    @property
+    def shaft_hz(self) -> float | None:
+        """The speed at the batch being read: the fixed one, else the latest message."""
+        return self.fixed_shaft_hz if self.fixed_shaft_hz is not None else self.latest_shaft_hz
+
+
+@dataclass
+class BagStreams:
+    """A bag opened and checked for analysis (:func:`read_bag_streams`); :meth:`batches` reads.
+
+    ``sample_rate`` is the given or recorded rate (0: from each stream's stamps), ``bearing``
+    the geometry used (recorded, then the given ``bearing.*``).
+    """
+
+    path: str
+    reader: Any
+    settings: AnalysisParameters
+    bearing: dict
+    sample_rate: float
+    streams: dict[str, StreamSource]
+    """By accel topic, in the order of the namespaces."""
+    last_topic: str | None = None
+    """The topic of the message read last (for an error message)."""
+
+    def batches(self, progress: Callable[[float], None] | None = None) -> Iterator[Batch]:
+        """Yield the accel batches of every stream in log-time order, with speed and rate.
+
+        Speed messages are read along and update their stream's :attr:`StreamSource.shaft_hz`;
+        ``progress`` gets the fraction of the accel messages read.
+
+        Raises
+        ------
+        OfflineError
+            For a stream whose rate must come from stamps that do not increase;
+            :class:`~bearing_sim_ros.bag.errors.BagError` for a damaged bag and
+            :class:`~bearing_sim_ros.bag.layout.LayoutError` (or ``ValueError``) for a message
+            that does not decode.
+        """
+        from rosbags.typesys import Stores, get_typestore
+
+        from .bag.layout import decode_points, stamp_ns
+
+        speeds = {s.speed: s for s in self.streams.values() if s.speed is not None}
+        rates = {topic: SampleRate(self.sample_rate, topic, self.path)
+                 for topic in self.streams}
+        store = get_typestore(Stores.ROS2_JAZZY)
+        total = max(1, sum(self.reader.topics[a].message_count for a in self.streams))
+        done = 0
+        for msg in self.reader.messages([*self.streams, *speeds]):
+            topic = self.last_topic = msg.topic
+            if topic in speeds:
+                speed_msg = cast('Float64', store.deserialize_cdr(msg.data, msg.type))
+                rad_s = float(speed_msg.data)
+                speeds[topic].latest_shaft_hz = rad_s / (2 * math.pi) if rad_s > 0 else None
+                continue
+            cloud = cast('PointCloud2', store.deserialize_cdr(msg.data, msg.type))
+            yield from rates[topic].feed(decode_points(cloud), stamp_ns(cloud.header.stamp),
+                                         self.streams[topic].shaft_hz)
+            done += 1
+            if progress is not None:
+                progress(done / total)
+
+
+def read_bag_streams(path: str, namespaces: list[str] | None = None,
+                     parameters: Mapping[str, Any] | None = None) -> BagStreams:
+    """Open a bag for analysis and check everything that can be checked before a batch.
+
+    The parameters (as for :func:`analyze_bag_streams`), the bag (readable, with a
+    ``vibration/accel`` stream, in ``namespaces`` if given), its metadata records (they must
+    agree), the parameters against its rate and geometry, and every stream's speed (its
+    namespace's speed topic, else the recorded speed, else ``speed_fallback_rpm``), with the
+    notes the reports carry.
+
+    Raises
+    ------
+    OfflineError
+        One line, as :func:`analyze_bag_streams` says.
+    """
+    from .bag.errors import BagError
     from .bag.reader import BagReader
-    from .dsp.frequencies import BEARING_KEYS, geometry_from_params
+    from .dsp.frequencies import BEARING_KEYS
 
     settings = _checked(parameters, path)
     if not os.path.exists(path):
@@ -429,13 +585,10 @@ def analyze_bag_streams(path: str, progress: Callable[[float], None] | None = No
     streams = {}
     for ns in found:
         accel, speed = _in(ns, ACCEL), _in(ns, SPEED)
-        stream = _Stream(BagAnalysis(path=path, sample_rate=rate, shaft_hz=None,
-                                     geometry=geometry_from_params(bearing), namespace=ns,
-                                     parameters=settings.changed), accel, bearing, settings)
-        stream.result.notes.extend(_parameter_notes(settings, recorded_rate, meta))
+        notes = _parameter_notes(settings, recorded_rate, meta)
         own_meta = meta_ns is None or meta_ns == ns or len(found) == 1
         if speed in reader.topics:
-            stream.result.speed_source = speed
+            source = StreamSource(ns, accel, speed, None, speed, notes)
         else:
             rpm = _recorded_rpm(meta) if own_meta else None
             what = 'the recorded'
@@ -445,40 +598,53 @@ def analyze_bag_streams(path: str, progress: Callable[[float], None] | None = No
                 raise OfflineError(f'{path}: stream {accel} has no {speed} and the bag records '
                                    'no shaft speed for it; not analyzed (no fault line is '
                                    'known without a speed; speed_fallback_rpm gives one)')
-            stream.fixed_shaft_hz = rpm / 60.0
-            stream.result.speed_source = (f'metadata ({rpm:g} rpm)' if what == 'the recorded'
-                                          else f'speed_fallback_rpm ({rpm:g} rpm)')
-            stream.result.notes.append(
-                f'no {speed} in the bag: {what} {rpm:g} rpm is used for the whole stream')
+            source = StreamSource(ns, accel, None, rpm / 60.0,
+                                  f'metadata ({rpm:g} rpm)' if what == 'the recorded'
+                                  else f'speed_fallback_rpm ({rpm:g} rpm)', notes)
+            notes.append(f'no {speed} in the bag: {what} {rpm:g} rpm is used for the whole '
+                         'stream')
         if not own_meta:
-            stream.result.notes.append(
-                f"the bag's geometry and parameter records describe the bearing in {meta_ns}; "
-                f'used for {ns} too')
-        streams[accel] = stream
-    speeds = {_in(ns, SPEED): streams[_in(ns, ACCEL)] for ns in found
-              if _in(ns, SPEED) in reader.topics}
-    store = get_typestore(Stores.ROS2_JAZZY)
-    total = max(1, sum(reader.topics[a].message_count for a in streams))
-    done = 0
-    topic = None
-    try:
-        for msg in reader.messages([*streams, *speeds]):
-            topic = msg.topic
-            if topic in speeds:
-                speed_msg = cast('Float64', store.deserialize_cdr(msg.data, msg.type))
-                rad_s = float(speed_msg.data)
-                speeds[topic].shaft_hz = rad_s / (2 * math.pi) if rad_s > 0 else None
-                continue
-            cloud = cast('PointCloud2', store.deserialize_cdr(msg.data, msg.type))
-            streams[topic].push(decode_points(cloud), stamp_ns(cloud.header.stamp))
-            done += 1
-            if progress is not None:
-                progress(done / total)
-    except BagError as err:
-        raise OfflineError(str(err)) from None
-    except (LayoutError, ValueError, KeyError, AttributeError) as err:
-        raise OfflineError(f'{path}: cannot decode {topic}: {err}') from None
-    return [stream.finish() for stream in streams.values()]
+            notes.append(f"the bag's geometry and parameter records describe the bearing in "
+                         f'{meta_ns}; used for {ns} too')
+        streams[accel] = source
+    return BagStreams(path, reader, settings, bearing, rate, streams)
+
+
+class StreamsAnalysis:
+    """The analysis of every stream of a bag: batches in, one report per stream out.
+
+    Pure analysis, no I/O: each batch (e.g. from :meth:`BagStreams.batches`) carries its
+    samples, stamp, speed and rate; ``bag`` gives each stream's geometry, parameters, speed
+    source and notes, and, once the batches are read, the latest speed (the report's speed
+    when no window is trusted).
+    """
+
+    def __init__(self, bag: BagStreams):
+        from .dsp.frequencies import geometry_from_params
+
+        self.bag = bag
+        self.streams = {topic: _StreamAnalysis(BagAnalysis(
+            path=bag.path, sample_rate=bag.sample_rate, shaft_hz=None,
+            geometry=geometry_from_params(bag.bearing), namespace=source.namespace,
+            speed_source=source.speed_source, notes=list(source.notes),
+            parameters=bag.settings.changed), bag.bearing, bag.settings)
+            for topic, source in bag.streams.items()}
+
+    def push(self, batch: Batch) -> None:
+        """Analyze one batch of its stream.
+
+        Raises
+        ------
+        OfflineError
+            Parameters the stream's rate breaks; ``ValueError`` for a batch the analyzer
+            refuses.
+        """
+        self.streams[batch.topic].push(batch)
+
+    def finish(self) -> list[BagAnalysis]:
+        """Return the reports, in the order of the bag's streams."""
+        return [analysis.finish(self.bag.streams[topic].shaft_hz)
+                for topic, analysis in self.streams.items()]
 
 
 def analyze_batches(batches: Iterable[tuple[np.ndarray, int, float | None]],
@@ -513,18 +679,21 @@ def analyze_batches(batches: Iterable[tuple[np.ndarray, int, float | None]],
     used = {**bearing, **settings.geometry}
     rate = float(settings.given.get('sample_rate', sample_rate))
     _check_for_stream(settings, used, rate, path)
-    stream = _Stream(BagAnalysis(path=path, sample_rate=rate, shaft_hz=None,
-                                 geometry=geometry_from_params(used),
-                                 speed_source=speed_source, parameters=settings.changed),
-                     ACCEL, used, settings)
+    stream = _StreamAnalysis(BagAnalysis(path=path, sample_rate=rate, shaft_hz=None,
+                                         geometry=geometry_from_params(used),
+                                         speed_source=speed_source,
+                                         parameters=settings.changed), used, settings)
     stream.result.notes.extend(_parameter_notes(settings, sample_rate, bearing))
+    rates = SampleRate(rate, ACCEL, path)
+    last_shaft_hz = None
     try:
         for points, stamp, shaft_hz in batches:
-            stream.shaft_hz = shaft_hz
-            stream.push(points, stamp)
+            last_shaft_hz = shaft_hz
+            for batch in rates.feed(points, stamp, shaft_hz):
+                stream.push(batch)
     except ValueError as err:
         raise OfflineError(f'{path}: {err}') from None
-    return stream.finish()
+    return stream.finish(last_shaft_hz)
 
 
 def _checked(parameters: Mapping[str, Any] | None, path: str) -> AnalysisParameters:
@@ -608,57 +777,46 @@ def _recorded_rpm(meta: Mapping[str, Any]) -> float | None:
     return None
 
 
-class _Stream:
-    """One namespace's accel stream through its own :class:`StreamingAnalyzer`."""
+class _StreamAnalysis:
+    """One stream's batches through its own :class:`StreamingAnalyzer`, into its report."""
 
-    def __init__(self, result: BagAnalysis, topic: str, bearing: Mapping[str, Any],
+    def __init__(self, result: BagAnalysis, bearing: Mapping[str, Any],
                  settings: AnalysisParameters | None = None):
-        self.result, self.topic, self.bearing = result, topic, bearing
+        self.result, self.bearing = result, bearing
         self.settings = settings or AnalysisParameters()
-        self.shaft_hz: float | None = None          # latest vibration/shaft_speed
-        self.fixed_shaft_hz: float | None = None    # from the metadata, when no speed topic
         self.analyzer: StreamingAnalyzer | None = None
         self.config: AnalyzerConfig | None = None
-        self.pending: list = []                     # batches until the stamps give the rate
 
-    def push(self, points: np.ndarray, stamp: int) -> None:
+    def push(self, batch: Batch) -> None:
+        """Analyze ``batch``; the first one starts the analyzer at its rate."""
         result = self.result
-        shaft = self.fixed_shaft_hz if self.fixed_shaft_hz is not None else self.shaft_hz
-        if not result.sample_rate:
-            self.pending.append((points, stamp, shaft))
-            if len(self.pending) < 2:
-                return
-            dt = self.pending[1][1] - self.pending[0][1]
-            if dt <= 0:
-                raise OfflineError(f'{result.path}: {self.topic} stamps do not increase; no '
-                                   'sample rate in the metadata either')
-            result.sample_rate = float(int(round(len(self.pending[0][0]) * 1e9 / dt)))
         if self.analyzer is None:
             from .dsp.streaming import StreamingAnalyzer
             from .model.params import ParameterError
+            result.sample_rate = batch.sample_rate
             try:
-                self.config = self.settings.config(self.bearing, result.sample_rate)
+                self.config = self.settings.config(self.bearing, batch.sample_rate)
             except ParameterError as err:
                 raise OfflineError(f'{result.path}: metadata and parameters: {err}') from None
             self.analyzer = StreamingAnalyzer(self.config)
-            result.start_ns = self.pending[0][1] if self.pending else stamp
+            result.start_ns = batch.stamp_ns
         assert self.config is not None  # set with the analyzer
-        batches, self.pending = self.pending or [(points, stamp, shaft)], []
-        for pts, st, sh in batches:
-            out = self.analyzer.push(pts, st, result.sample_rate, sh)
-            result.batches.append((st, pts[:, 1 if self.config.channel == 'y' else 0]))
-            result.events.extend(out.events)
-            for w in out.windows:
-                result.windows.append(w)
-                if w.trusted:
-                    result.last_trusted = w
-                    result.shaft_hz = w.shaft_hz
+        out = self.analyzer.push(batch.points, batch.stamp_ns, batch.sample_rate,
+                                 batch.shaft_hz)
+        result.batches.append((batch.stamp_ns,
+                               batch.points[:, 1 if self.config.channel == 'y' else 0]))
+        result.events.extend(out.events)
+        for w in out.windows:
+            result.windows.append(w)
+            if w.trusted:
+                result.last_trusted = w
+                result.shaft_hz = w.shaft_hz
 
-    def finish(self) -> BagAnalysis:
+    def finish(self, last_shaft_hz: float | None) -> BagAnalysis:
+        """Return the report; ``last_shaft_hz`` (the latest speed) if no window gave one."""
         result = self.result
         if self.analyzer is not None:
             result.levels = self.analyzer.levels
-        last = self.fixed_shaft_hz if self.fixed_shaft_hz is not None else self.shaft_hz
-        if result.shaft_hz is None and last is not None:
-            result.shaft_hz = last
+        if result.shaft_hz is None and last_shaft_hz is not None:
+            result.shaft_hz = last_shaft_hz
         return result
