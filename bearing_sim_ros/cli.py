@@ -10,6 +10,7 @@
     bearing-sim benchmark-cwru DIR [--config FILE] [--set ...] [--channel DE|FE|BA]
                                [--bearing 6205|6203] [--sample-rate HZ] [--json]
     bearing-sim reproduce --out DIR [--quick]
+    bearing-sim dataset GRID.yaml --out DIR [--workers N | --scheduler tcp://host:8786]
     bearing-sim bag info|recover|reindex BAG     (as python -m bearing_sim_ros.bag)
 
 ``run`` starts the bearing_sim and envelope_analyzer nodes (and a recorder with ``--record``)
@@ -22,6 +23,7 @@ from __future__ import annotations
 import argparse
 from collections.abc import Mapping, Sequence
 import math
+import os
 import signal
 import sys
 
@@ -524,6 +526,55 @@ def cmd_bag(args) -> int:
     return run(args, error_prefix='bearing-sim: error: ')
 
 
+def cmd_dataset(args) -> int:
+    """Generate a labelled dataset from a grid: a bag per scenario, a CSV and Parquet manifest.
+
+    Scenarios already written and verified in --out are skipped; a half-written one is redone.
+    Ctrl-C stops after the batch in progress with every finished scenario kept (exit 130).
+    """
+    from bearing_sim_ros.datasets.generate import DatasetError, generate
+    from bearing_sim_ros.datasets.grid import GridError, describe, load_grid
+    from bearing_sim_ros.signals import stop_on_signals
+
+    if args.workers is not None and args.scheduler:
+        raise CliError('--workers and --scheduler: give one (the Dask cluster has its own '
+                       'workers)')
+    try:
+        grid = load_grid(_resolve_config(args.grid))
+    except GridError as err:
+        raise CliError(f'{args.grid}: {err}') from None
+    _creatable_parent(args.out, '--out')
+    where = f'the Dask cluster at {args.scheduler}' if args.scheduler else \
+        f'{args.workers or os.cpu_count() or 1} local worker(s)'
+    print(f'dataset: {describe(grid)}, on {where}, into {args.out}', flush=True)
+    stop = stop_on_signals()
+    try:
+        summary = generate(grid, args.out, workers=args.workers, scheduler=args.scheduler,
+                           should_stop=stop.is_set)
+    except DatasetError as err:
+        raise CliError(str(err)) from None
+    finally:
+        stop.restore()
+    done = summary.skipped + summary.made
+    if summary.interrupted and stop.signum is not None:
+        failed = f' ({len(summary.failed)} failed)' if summary.failed else ''
+        print(f'stopped by {signal.Signals(stop.signum).name}: {done} of {summary.scenarios} '
+              f'scenarios done and kept in {args.out}{failed}; the same command finishes the '
+              'rest', file=sys.stderr)
+        return 128 + stop.signum
+    if summary.failed:
+        first_id, first_error = summary.failed[0]
+        raise CliError(f'{len(summary.failed)} of {summary.scenarios} scenarios failed (the '
+                       f'others are kept; the same command retries them): {first_id}: '
+                       f'{first_error}')
+    rate = summary.simulated_s / summary.wall_s if summary.wall_s > 0 else math.inf
+    made = f'{summary.made} made: {summary.simulated_s:g} s of signal in {summary.wall_s:.1f} s ' \
+        f'wall, {rate:.1f}x real time' if summary.made else 'none to make'
+    print(f'dataset: {summary.scenarios} scenarios ({summary.skipped} already done, {made}); '
+          'manifest: ' + ', '.join(str(p) for p in summary.manifest or ()))
+    return 0
+
+
 def cmd_reproduce(args) -> int:
     """Regenerate the model paper's Figs. 10, 12, 14 and 16-22 and REPRODUCTION.md."""
     from bearing_sim_ros.reproduce import reproduce
@@ -542,6 +593,16 @@ def _positive(text: str) -> float:
         raise argparse.ArgumentTypeError(f'{text!r} is not a number') from None
     if not (value > 0 and math.isfinite(value)):
         raise argparse.ArgumentTypeError(f'{text} must be a finite number of seconds > 0')
+    return value
+
+
+def _workers(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'{text!r} is not a whole number') from None
+    if not 1 <= value <= 1024:
+        raise argparse.ArgumentTypeError(f'{text} is out of range: [1, 1024] worker processes')
     return value
 
 
@@ -652,6 +713,22 @@ def build_parser() -> argparse.ArgumentParser:
                          'exit statuses.')
     add_storage_commands(bag.add_subparsers(dest='bag', required=True, metavar='COMMAND'))
     bag.set_defaults(func=cmd_bag)
+
+    ds = sub.add_parser('dataset', help='a labelled dataset from a grid of scenarios: a bag '
+                        'each, a CSV/Parquet manifest (resumable, local workers or Dask)',
+                        description=cmd_dataset.__doc__)
+    ds.add_argument('grid', metavar='GRID.yaml', help='the grid: base:, grid:, duration:, '
+                    'seeds: (docs/DATASETS.md; a path or a name in the package config/, e.g. '
+                    'dataset_example.yaml)')
+    ds.add_argument('--out', required=True, metavar='DIR', help='dataset directory: new, '
+                    'empty, or one made from the same grid (then completed)')
+    ds.add_argument('--workers', type=_workers, default=None, metavar='N',
+                    help='local worker processes (default: the core count; 1 runs in this '
+                    'process)')
+    ds.add_argument('--scheduler', metavar='ADDRESS', help='run on an existing Dask cluster '
+                    'instead, e.g. tcp://host:8786 (its workers need bearing_sim_ros; the '
+                    'bags come back to this machine)')
+    ds.set_defaults(func=cmd_dataset)
 
     rep = sub.add_parser('reproduce', help="regenerate the model paper's figures and "
                          'REPRODUCTION.md', description=cmd_reproduce.__doc__)

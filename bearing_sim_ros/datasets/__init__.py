@@ -13,4 +13,17 @@ vibration alike. Storage itself stays in :mod:`bearing_sim_ros.bag`.
 :mod:`.cwru_options`
     The command-line options of ``import-cwru`` (``bearing-sim import-cwru`` and
     ``python -m bearing_sim_ros.bag import-cwru``).
+
+Simulated datasets (``bearing-sim dataset``, docs/DATASETS.md):
+
+:mod:`.grid`
+    A grid file: fixed parameters and axes, checked by the simulator's schema, and its
+    scenarios (:func:`~.grid.load_grid`).
+:mod:`.scenario`
+    One scenario as a worker's task: its bag (``bearing-sim simulate``'s), checked, and its
+    ground truth.
+:mod:`.manifest`
+    The dataset directory: the resolved grid, a sidecar per bag, the CSV/Parquet manifest.
+:mod:`.generate`
+    :func:`~.generate.generate`: resume, local worker processes or a Dask cluster, progress.
 """

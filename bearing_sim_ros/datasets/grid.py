@@ -1,0 +1,345 @@
+# Copyright 2026 The bearing_sim_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""Dataset grids: fixed simulator parameters plus axes whose every combination is a scenario.
+
+A grid file (``bearing-sim dataset GRID.yaml``, docs/DATASETS.md) is a YAML mapping::
+
+    base:                       # fixed for every scenario: the bearing_sim node's parameters
+      radial_load: 450.0
+    grid:                       # axes: parameter -> list of values (nested names allowed)
+      shaft_speed_rpm: [1750, 1797]
+      defect.location: [none, outer]
+      defect.width: [0.1778e-3, 0.3556e-3]
+    duration: 10.0              # simulated seconds per scenario (a list makes it an axis)
+    seeds: [0, 1]               # the model's ``seed`` per scenario (an axis; default [0])
+
+Every name and value is checked by the simulator's schema
+(:data:`bearing_sim_ros.model.params.SCHEMA`), so a value is refused here with the same
+message as by ``bearing-sim simulate --set`` or the node, and each combination passes the
+schema's cross-parameter rules before any work starts. The scenarios are the Cartesian
+product of the axes in file order (the last axis varies fastest), then ``duration`` (if a
+list), then ``seeds``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+import difflib
+import hashlib
+import itertools
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+from bearing_sim_ros.model.params import SPEC_BY_NAME, ParameterError, validate
+
+TOP_KEYS = ('base', 'grid', 'duration', 'seeds')
+DEFAULT_SEEDS = (0,)
+MAX_SCENARIOS = 1_000_000
+"""More scenarios than this is taken for a mistake (a grid of that size is refused)."""
+
+GRID_FORMAT = 1
+"""Version of the resolved-grid record (``dataset.json``) and of the scenario identities."""
+
+
+class GridError(ValueError):
+    """A grid file that cannot be used; the message is one line naming the key."""
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One combination of the grid.
+
+    Attributes
+    ----------
+    index : int
+        Position in the grid's order (0-based).
+    id : str
+        ``<index>-<digest>``: the index, zero-padded, and the first 8 hex digits of the
+        SHA-256 of the scenario's parameters and duration; the bag directory's name.
+    values : dict
+        The parameters this scenario sets (``base`` and its axis values, ``seed``), coerced
+        to the schema's types; the simulator's defaults fill in the rest.
+    duration : float
+        Simulated seconds.
+    """
+
+    index: int
+    id: str
+    values: dict[str, Any]
+    duration: float
+
+    @property
+    def seed(self) -> int:
+        """The model's seed."""
+        return int(self.values['seed'])
+
+
+@dataclass(frozen=True)
+class Grid:
+    """A checked grid and its scenarios.
+
+    Attributes
+    ----------
+    base : dict
+        Fixed parameters, coerced.
+    axes : dict
+        Axis name -> tuple of coerced values, in scenario order (``duration`` and ``seed``
+        included when they vary).
+    scenarios : tuple of Scenario
+    fingerprint : str
+        SHA-256 (hex) of every scenario's identity, parameters and duration: two grids with the
+        same fingerprint make the same dataset.
+    """
+
+    base: dict[str, Any]
+    axes: dict[str, tuple]
+    scenarios: tuple[Scenario, ...]
+    fingerprint: str
+
+    def record(self) -> dict[str, Any]:
+        """Return the grid as plain JSON data (``dataset.json``)."""
+        return {'format': GRID_FORMAT, 'fingerprint': self.fingerprint,
+                'base': self.base, 'axes': {k: list(v) for k, v in self.axes.items()},
+                'scenarios': len(self.scenarios)}
+
+
+def _canonical(data: Any) -> bytes:
+    return json.dumps(data, sort_keys=True, separators=(',', ':'), allow_nan=False).encode()
+
+
+class _UniqueKeyLoader:
+    """A YAML SafeLoader that refuses a key given twice in one mapping (PyYAML keeps the last)."""
+
+    @staticmethod
+    def make():
+        import yaml
+
+        class Loader(yaml.SafeLoader):
+            pass
+
+        def construct_mapping(loader, node, deep=False):
+            seen: set = set()
+            for key_node, _ in node.value:
+                key = loader.construct_object(key_node, deep=True)
+                if key in seen:
+                    raise GridError(f'line {key_node.start_mark.line + 1}: key {key!r} is given '
+                                    'twice (a duplicate axis or parameter)')
+                seen.add(key)
+            return yaml.SafeLoader.construct_mapping(loader, node, deep)
+
+        Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, construct_mapping)
+        return Loader
+
+
+def read_grid_file(path: str | Path) -> dict[str, Any]:
+    """Read a grid file into a mapping (YAML; a key given twice is refused).
+
+    Raises
+    ------
+    GridError
+        Missing or unreadable file, not YAML, not a mapping, a duplicate key.
+    """
+    import yaml
+
+    try:
+        text = Path(path).read_text(encoding='utf-8')
+    except FileNotFoundError:
+        raise GridError('no such file') from None
+    except IsADirectoryError:
+        raise GridError('is a directory, not a grid file') from None
+    except UnicodeDecodeError:
+        raise GridError('not a text file') from None
+    try:
+        doc = yaml.load(text, Loader=_UniqueKeyLoader.make())  # noqa: S506 - a SafeLoader
+    except yaml.YAMLError as err:
+        mark = getattr(err, 'problem_mark', None)
+        line = f' (line {mark.line + 1})' if mark is not None else ''
+        raise GridError(f'not valid YAML{line}: {getattr(err, "problem", None) or err}') \
+            from None
+    if not isinstance(doc, dict):
+        raise GridError('not a grid: expected a mapping with ' + ', '.join(TOP_KEYS))
+    return doc
+
+
+def load_grid(path: str | Path) -> Grid:
+    """Read and check a grid file (:func:`read_grid_file`, :func:`parse_grid`)."""
+    return parse_grid(read_grid_file(path))
+
+
+def _flatten(tree: Mapping, where: str) -> dict[str, Any]:
+    """``{defect: {location: x}}`` -> ``{'defect.location': x}`` (names as in parameter files)."""
+    flat: dict[str, Any] = {}
+
+    def walk(prefix: str, node: Mapping) -> None:
+        for key, value in node.items():
+            name = f'{prefix}{key}'
+            if isinstance(value, Mapping):
+                walk(name + '.', value)
+            elif name in flat:
+                raise GridError(f'{where}.{name}: given twice (flat and nested)')
+            else:
+                flat[name] = value
+
+    walk('', tree)
+    return flat
+
+
+def _known(name: str, where: str) -> None:
+    if name in SPEC_BY_NAME:
+        return
+    close = difflib.get_close_matches(name, SPEC_BY_NAME, n=3)
+    hint = f'did you mean {" or ".join(close)}? ' if close else ''
+    raise GridError(f'{where}.{name}: unknown parameter; {hint}(every parameter, with its '
+                    'range: docs/PARAMETERS.md)')
+
+
+def _coerce(name: str, value: Any, where: str) -> Any:
+    spec = SPEC_BY_NAME[name]
+    if spec.kind is float and isinstance(value, str):
+        # YAML 1.1 reads 1e-3 (no dot) as text; parameter files take it as a number too.
+        try:
+            value = float(value)
+        except ValueError:
+            pass
+    try:
+        return spec.coerce(value)
+    except ParameterError as err:
+        raise GridError(f'{where}: {err.reason}') from None
+
+
+def _duration(value: Any, where: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) \
+            or not math.isfinite(value) or value <= 0:
+        raise GridError(f'{where}: {value!r} is not a duration: a number of seconds > 0')
+    return float(value)
+
+
+def _axis_values(name: str, values: Any, where: str, coerce) -> tuple:
+    if not isinstance(values, list):
+        raise GridError(f'{where}: {values!r} is not a list; an axis is a list of values, '
+                        f'e.g. [{values!r}] (a single fixed value belongs in base:)')
+    if not values:
+        raise GridError(f'{where}: an empty list makes no scenario; give at least one value')
+    out = tuple(coerce(v, f'{where}[{k}]') for k, v in enumerate(values))
+    for k, v in enumerate(out):
+        if v in out[:k]:
+            raise GridError(f'{where}[{k}]: {values[k]!r} is given twice (the same scenarios '
+                            'would be made twice)')
+    return out
+
+
+def parse_grid(doc: Mapping[str, Any]) -> Grid:
+    """Check a grid mapping and list its scenarios.
+
+    Parameters
+    ----------
+    doc : mapping
+        ``base`` (mapping, optional), ``grid`` (mapping of lists, required), ``duration``
+        (seconds, or a list of them; required), ``seeds`` (list of ints, default ``[0]``).
+
+    Raises
+    ------
+    GridError
+        One line naming the first bad key (``grid.shaft_speed_rpm[1]: 13000.0 is out of
+        range: float in [60, 12000] rpm``), or the first combination the schema's
+        cross-parameter rules refuse.
+    """
+    for key in doc:
+        if key not in TOP_KEYS:
+            raise GridError(f'unknown key {key!r} (a grid file has {", ".join(TOP_KEYS)}; '
+                            'parameters go under base: or grid:)')
+    base_doc = doc.get('base') or {}
+    if not isinstance(base_doc, Mapping):
+        raise GridError(f'base: {base_doc!r} is not a mapping of parameter names to values')
+    base: dict[str, Any] = {}
+    for name, value in _flatten(base_doc, 'base').items():
+        _known(name, 'base')
+        if name == 'seed':
+            raise GridError('base.seed: give the seeds as seeds: [0, 1, ...] (an axis)')
+        if isinstance(value, list):
+            raise GridError(f'base.{name}: a list is an axis; put it under grid:')
+        base[name] = _coerce(name, value, f'base.{name}')
+
+    grid_doc = doc.get('grid')
+    if grid_doc is None or grid_doc == {}:
+        raise GridError('grid: empty; give at least one axis, e.g. grid: {shaft_speed_rpm: '
+                        '[1750, 1797]}')
+    if not isinstance(grid_doc, Mapping):
+        raise GridError(f'grid: {grid_doc!r} is not a mapping of parameter names to lists')
+    axes: dict[str, tuple] = {}
+    for name, values in _flatten(grid_doc, 'grid').items():
+        _known(name, 'grid')
+        if name == 'seed':
+            raise GridError('grid.seed: give the seeds as seeds: [0, 1, ...]')
+        if name in base:
+            raise GridError(f'grid.{name}: also set in base; a parameter is either fixed '
+                            '(base:) or an axis (grid:)')
+        axes[name] = _axis_values(name, values, f'grid.{name}',
+                                  lambda v, w, n=name: _coerce(n, v, w))
+
+    if 'duration' not in doc:
+        raise GridError('duration: missing; give the simulated seconds per scenario, e.g. '
+                        'duration: 10.0')
+    durations = doc['duration']
+    if isinstance(durations, list):
+        duration_axis = _axis_values('duration', durations, 'duration', _duration)
+    else:
+        duration_axis = (_duration(durations, 'duration'),)
+    seeds_doc = doc.get('seeds', list(DEFAULT_SEEDS))
+    seeds = _axis_values('seeds', seeds_doc, 'seeds',
+                         lambda v, w: _coerce('seed', v, w))
+
+    count = math.prod(len(v) for v in axes.values()) * len(duration_axis) * len(seeds)
+    if count > MAX_SCENARIOS:
+        raise GridError(f'grid: {count} scenarios is more than {MAX_SCENARIOS}; split it into '
+                        'several datasets')
+    names = list(axes)
+    width = max(4, len(str(count - 1)))
+    scenarios = []
+    for index, combo in enumerate(itertools.product(*axes.values(), duration_axis, seeds)):
+        *axis_values, duration, seed = combo
+        values = {**base, **dict(zip(names, axis_values, strict=True)), 'seed': seed}
+        digest = hashlib.sha256(_canonical({'values': values, 'duration': duration}))
+        sid = f'{index:0{width}d}-{digest.hexdigest()[:8]}'
+        try:
+            validate(values)
+        except ParameterError as err:
+            given = ', '.join(f'{n}={v!r}' for n, v in zip(names, axis_values, strict=True))
+            raise GridError(f'scenario {sid} ({given}): {err}') from None
+        scenarios.append(Scenario(index=index, id=sid, values=values, duration=duration))
+    shown = dict(axes)
+    if len(duration_axis) > 1:
+        shown['duration'] = duration_axis
+    shown['seed'] = seeds
+    fingerprint = hashlib.sha256(_canonical(
+        {'format': GRID_FORMAT,
+         'scenarios': [[s.id, s.values, s.duration] for s in scenarios]})).hexdigest()
+    return Grid(base=base, axes=shown, scenarios=tuple(scenarios), fingerprint=fingerprint)
+
+
+def scenario_columns(grid: Grid) -> list[str]:
+    """Parameter columns of the manifest: the operating point and defect, then the grid's own.
+
+    Always ``shaft_speed_rpm``, ``radial_load``, ``defect.location``, ``defect.width``,
+    ``defect.depth`` (a default when the grid leaves them out), then every other parameter the
+    grid sets (base, then axes), then ``seed``.
+    """
+    first = ['shaft_speed_rpm', 'radial_load', 'defect.location', 'defect.width',
+             'defect.depth']
+    rest = [n for n in [*grid.base, *grid.axes] if n not in first and n not in
+            ('seed', 'duration')]
+    return first + rest + ['seed']
+
+
+def describe(grid: Grid) -> str:
+    """``4 scenarios (shaft_speed_rpm 2 x defect.location 2 x seed 1), 2.0 s of signal``."""
+    total = sum(s.duration for s in grid.scenarios)
+    sizes = ' x '.join(f'{n} {len(v)}' for n, v in grid.axes.items())
+    return f'{len(grid.scenarios)} scenarios ({sizes}), {total:g} s of signal'
+
+
+__all__: Sequence[str] = ['Grid', 'GridError', 'Scenario', 'describe', 'load_grid',
+                          'parse_grid', 'read_grid_file', 'scenario_columns']
