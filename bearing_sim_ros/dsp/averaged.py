@@ -206,13 +206,15 @@ def line_threshold_db(false_alarm: float, n_eff: float, n_first: int, harmonics:
     return 10.0 * math.log10(ratio / median)
 
 
+@functools.lru_cache(maxsize=256)
 def averaged_detector(det: DetectorConfig, line: FaultLine, df: float, n_eff: float,
                       false_alarm: float) -> DetectorConfig:
     """Return the window route's settings with the averaged line threshold for one mode.
 
     ``warn_db`` and ``sideband_db`` become :func:`line_threshold_db` (harmonics, tolerance,
     floor, ``min_harmonics`` and ``inner_sidebands`` stay); ``error_db`` stays the window
-    route's (at least the new ``warn_db``).
+    route's (at least the new ``warn_db``). Cached (thread-safe; all arguments are frozen
+    values): the same settings come back every window at one speed.
     """
     f0 = line.fundamental_hz
     n_floor = min(floor_bins(k * f0, k * f0 * det.tolerance + 2 * df, det.floor_halfwidth_hz,

@@ -53,7 +53,7 @@ import math
 import numpy as np
 from scipy import fft as sfft
 
-from .detection import ERROR, OK, WARN, HarmonicPeak, ModeDetection
+from .detection import ERROR, OK, WARN, HarmonicPeak, ModeDetection, median
 from .envelope import band_analytic_signal, hann_weighted, squared_magnitude
 from .frequencies import FaultLine
 
@@ -275,14 +275,17 @@ def band_energy(freqs: np.ndarray, power: np.ndarray, low_hz: float, high_hz: fl
     peak = float(freqs[i0 + int(np.argmax(power[i0:i1 + 1]))])
     half = max(int(round(floor_halfwidth_hz / df)), FLOOR_BAND_FACTOR * width)
     centre = 0.5 * (i0 + i1)
-    cums = np.concatenate([[0.0], np.cumsum(power)])
     starts = np.arange(max(1, int(centre - half)), min(power.size - width, int(centre + half)
                                                        - width + 1) + 1)
     clear = ((starts + width - 1 < i0 - MAIN_LOBE_BINS) | (starts > i1 + MAIN_LOBE_BINS))
     starts = starts[clear]
     if starts.size < 3:
         return BandEnergy(low_hz, high_hz, energy, float('nan'), float('nan'), peak)
-    floor = float(np.median(cums[starts + width] - cums[starts]))
+    # Sums of the reference bands from a running sum over the neighbourhood only (not the
+    # whole spectrum: fewer operations, and differences of smaller partial sums round less).
+    first = int(starts[0])
+    cums = np.concatenate([[0.0], np.cumsum(power[first:int(starts[-1]) + width])])
+    floor = median(cums[starts - first + width] - cums[starts - first])
     snr = 10.0 * math.log10(max(energy, 1e-300) / floor) if floor > 0 else float('nan')
     return BandEnergy(i0 * df, i1 * df, energy, floor, snr, peak)
 

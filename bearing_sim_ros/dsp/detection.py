@@ -165,13 +165,29 @@ def _floor(freqs: np.ndarray, amp: np.ndarray, centre: float, exclude: float,
     # spare bin each side, so rounding of the index cannot drop a bin the full mask keeps).
     i0 = max(0, int(math.floor((centre - reach - freqs[0]) / df)) - 1)
     i1 = min(freqs.size, int(math.ceil((centre + reach - freqs[0]) / df)) + 2)
-    f = freqs[i0:i1]
-    dist = np.abs(f - centre)
-    sel = (dist <= reach) & (dist > exclude) & (f > 1.5 * df)
-    vals = amp[i0:i1][sel]
-    if vals.size < 3:
+    # A few dozen bins: plain Python floats (the same doubles, the same comparisons).
+    low = 1.5 * df
+    vals = sorted(a for f, a in zip(freqs[i0:i1].tolist(), amp[i0:i1].tolist(), strict=True)
+                  if exclude < abs(f - centre) <= reach and f > low)
+    if len(vals) < 3:
         return float('nan')
-    return float(np.median(vals))
+    h = len(vals) // 2
+    if any(math.isnan(v) for v in vals):
+        return float('nan')
+    return vals[h] if len(vals) % 2 else (vals[h - 1] + vals[h]) / 2.0
+
+
+def median(vals: np.ndarray) -> float:
+    """``numpy.median`` of a short 1-D array, without its generic machinery (same value).
+
+    The middle of the sorted values, or the mean of the two middle ones (``(a + b) / 2``, as
+    ``numpy.median`` computes it); NaN if any value is NaN.
+    """
+    s = np.sort(vals)
+    h = s.size // 2
+    if s.size == 0 or math.isnan(s[-1]):
+        return float('nan')
+    return float(s[h]) if s.size % 2 else float((s[h - 1] + s[h]) / 2.0)
 
 
 def _snr_db(peak: float, floor: float) -> float:
@@ -183,20 +199,26 @@ def _snr_db(peak: float, floor: float) -> float:
 def _peak_near(freqs: np.ndarray, amp: np.ndarray, f: float, halfwidth: float
                ) -> tuple[float, float]:
     """Largest bin within ``f +- halfwidth`` (>= 1 bin): its frequency (parabolic) and value."""
-    df = freqs[1] - freqs[0]
+    df = float(freqs[1] - freqs[0])
     hw = max(halfwidth, df)
+    n = len(amp)
     i0 = max(1, int(math.ceil((f - hw) / df - 1e-9)))
-    i1 = min(len(amp) - 1, int(math.floor((f + hw) / df + 1e-9)))
+    i1 = min(n - 1, int(math.floor((f + hw) / df + 1e-9)))
     if i1 < i0:
         return float('nan'), 0.0
-    i = i0 + int(np.argmax(amp[i0:i1 + 1]))
-    fp = freqs[i]
-    if 0 < i < len(amp) - 1:
-        a, b, c = amp[i - 1], amp[i], amp[i + 1]
-        den = a - 2 * b + c
+    # A few bins: plain Python floats (the same IEEE doubles) cost less than numpy scalars.
+    seg = amp[i0 - 1:i1 + 2].tolist()          # one neighbour each side (i0 >= 1)
+    vals = seg[1:i1 - i0 + 2]
+    j = vals.index(max(vals))                  # the first largest, as numpy.argmax
+    i = i0 + j
+    fp = float(freqs[i])
+    peak = seg[j + 1]
+    if i < n - 1:
+        a, c = seg[j], seg[j + 2]
+        den = a - 2 * peak + c
         if den < 0:
-            fp = freqs[i] + 0.5 * (a - c) / den * df
-    return float(fp), float(amp[i])
+            fp = fp + 0.5 * (a - c) / den * df
+    return fp, peak
 
 
 def detect_mode(freqs: np.ndarray, amp: np.ndarray, line: FaultLine,
@@ -222,9 +244,9 @@ def detect_mode(freqs: np.ndarray, amp: np.ndarray, line: FaultLine,
     """
     freqs = np.asarray(freqs, dtype=float)
     amp = np.asarray(amp, dtype=float)
-    df = freqs[1] - freqs[0]
+    df = float(freqs[1] - freqs[0])      # Python floats: the same doubles, cheaper scalars
     f0 = line.fundamental_hz
-    fmax = freqs[-1] - 2 * df
+    fmax = float(freqs[-1]) - 2 * df
     orders = [k for k in range(1, cfg.harmonics + 1)]
     floors = {k: _floor(freqs, amp, k * f0, k * f0 * cfg.tolerance + 2 * df,
                         cfg.floor_halfwidth_hz) for k in orders if k * f0 * (1 + cfg.tolerance)
@@ -261,12 +283,23 @@ def detect_mode(freqs: np.ndarray, amp: np.ndarray, line: FaultLine,
                     sidebands.append(HarmonicPeak(k, k * f0 + sign * line.sideband_hz, fp, a,
                                                   floors[k], _snr_db(a, floors[k])))
     first = [p.snr_db for p in sidebands if p.order == 1]
-    sb = float(np.mean(first)) if first else float('nan')
+    sb = _mean(first) if first else float('nan')
     snr1 = peaks[0].snr_db if peaks else float('nan')
     fpk = peaks[0].peak_hz if peaks else float('nan')
-    det = ModeDetection(line.mode, f0, fpk, snr1, tuple(peaks), 0, sb, OK,
-                        sidebands=tuple(sidebands))
-    return _decided(det, cfg)
+    peaks_t, sidebands_t = tuple(peaks), tuple(sidebands)
+    n_det, n_sb, hs, level = _decision(line.mode, peaks_t, sidebands_t, cfg)
+    return ModeDetection(line.mode, f0, fpk, snr1, peaks_t, n_det, sb, level, hs, sidebands_t,
+                         n_sb)
+
+
+def _mean(values: list[float]) -> float:
+    """``numpy.mean`` of a few floats (summed in order, as numpy does below 8 values)."""
+    if len(values) >= 8:
+        return float(np.mean(values))
+    total = 0.0
+    for v in values:
+        total += v
+    return total / len(values)
 
 
 def harmonic_sum_db(peaks) -> float:
@@ -284,17 +317,27 @@ def _decided(det: ModeDetection, cfg: DetectorConfig) -> ModeDetection:
     ``sideband_db``). ERROR: WARN and a harmonic-sum SNR (harmonics and their main sidebands)
     of at least ``error_db``.
     """
-    peaks = det.peaks
+    n_det, n_sb, hs, level = _decision(det.mode, det.peaks, det.sidebands, cfg)
+    same_sum = hs == det.sum_snr_db or (math.isnan(hs) and math.isnan(det.sum_snr_db))
+    if (n_det, n_sb, level) == (det.detected_harmonics, det.detected_sidebands, det.level) \
+            and same_sum:
+        return det          # nothing changed (re-deciding after nothing was explained)
+    return replace(det, detected_harmonics=n_det, detected_sidebands=n_sb, sum_snr_db=hs,
+                   level=level)
+
+
+def _decision(mode: str, peaks: tuple[HarmonicPeak, ...], sidebands: tuple[HarmonicPeak, ...],
+              cfg: DetectorConfig) -> tuple[int, int, float, int]:
+    """Return the evidence counts, harmonic-sum SNR and level of :func:`_decided`."""
     n_det = sum(1 for p in peaks if p.counts(cfg.warn_db))
-    n_sb = sum(1 for p in det.sidebands if p.order == 1 and p.counts(cfg.sideband_db))
-    hs = harmonic_sum_db(peaks + det.sidebands)
+    n_sb = sum(1 for p in sidebands if p.order == 1 and p.counts(cfg.sideband_db))
+    hs = harmonic_sum_db(peaks + sidebands)
     level = OK
-    need_sb = cfg.inner_sidebands if det.mode == 'inner' else 0
+    need_sb = cfg.inner_sidebands if mode == 'inner' else 0
     if (peaks and peaks[0].counts(cfg.warn_db) and n_det >= cfg.min_harmonics
             and n_sb >= need_sb):
         level = ERROR if hs >= cfg.error_db else WARN
-    return replace(det, detected_harmonics=n_det, detected_sidebands=n_sb, sum_snr_db=hs,
-                   level=level)
+    return n_det, n_sb, hs, level
 
 
 def family_lines(line: FaultLine, fundamental_hz: float, fmax_hz: float,
@@ -449,15 +492,27 @@ def explain_by_family(det: ModeDetection, family_hz: np.ndarray, by: str, df: fl
     """
     if family_hz.size == 0:
         return det
-
-    def explain(ps: tuple[HarmonicPeak, ...]) -> tuple[HarmonicPeak, ...]:
-        return tuple(
-            replace(p, explained_by=by) if (not p.explained_by and math.isfinite(p.peak_hz)
-                                            and np.min(np.abs(family_hz - p.peak_hz))
-                                            <= FAMILY_COINCIDENCE_BINS * df)
-            else p for p in ps)
-    return _decided(replace(det, peaks=explain(det.peaks), sidebands=explain(det.sidebands)),
-                    cfg)
+    lines = det.peaks + det.sidebands
+    if not lines:
+        return _decided(det, cfg)
+    # Distance of each line to the nearest family line: one of its two neighbours in the
+    # sorted family (the same |f - p| as a minimum over the whole family).
+    fam = np.sort(family_hz)
+    found = np.array([p.peak_hz for p in lines])
+    j = np.searchsorted(fam, found)
+    below = fam[np.clip(j - 1, 0, fam.size - 1)]
+    above = fam[np.clip(j, 0, fam.size - 1)]
+    with np.errstate(invalid='ignore'):
+        near = np.minimum(np.abs(below - found), np.abs(above - found)) \
+            <= FAMILY_COINCIDENCE_BINS * df
+    hit = [bool(h) and not p.explained_by and math.isfinite(p.peak_hz)
+           for p, h in zip(lines, near, strict=True)]
+    if not any(hit):
+        return _decided(det, cfg)
+    marked = tuple(replace(p, explained_by=by) if h else p
+                   for p, h in zip(lines, hit, strict=True))
+    k = len(det.peaks)
+    return _decided(replace(det, peaks=marked[:k], sidebands=marked[k:]), cfg)
 
 
 class AlarmStateMachine:
