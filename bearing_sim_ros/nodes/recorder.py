@@ -56,7 +56,11 @@ from ..interface.messages import SIM_TOPIC_TYPES
 from ..interface.schema import ListSpec, ParameterError, ParamSpec, Schema
 from ..signals import StopRequest
 from .bag_common import declare_schema, import_message, qos_from_rclpy, qos_to_rclpy
-from .runtime import run_node, sim_time_ns
+from .runtime import BatchingExecutor, run_node, sim_time_ns
+
+WAIT_SET_PERIOD_S = 0.05
+"""Shortest time between two wait sets of the recorder's executor (a fleet's recorder serves
+every topic's queued messages from one wait set; docs/NODES.md)."""
 
 CONTRACT_TOPICS = {**SIM_TOPIC_TYPES, '/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray'}
 """The simulator's topics (docs/DESIGN.md; relative names are in the recorder's namespace)
@@ -166,7 +170,10 @@ class Recorder(Node):
         old = self._subscription_of.pop(name, None)
         if old is not None:
             self.destroy_subscription(old)
-        events = SubscriptionEventCallbacks(matched=partial(self._on_matched, name))
+        # Only the matched event: the default incompatible-QoS/type handlers would be two more
+        # entities per topic in every wait set, and the request follows the offer anyway.
+        events = SubscriptionEventCallbacks(matched=partial(self._on_matched, name),
+                                            use_default_callbacks=False)
         self._subscription_of[name] = self.create_subscription(
             msg_type, name, partial(self._on_message, name), qos_to_rclpy(request), raw=True,
             event_callbacks=events)
@@ -422,7 +429,8 @@ def main(args=None) -> int:
     """
     return run_node('recorder', __doc__, Recorder, args, params=SCHEMA,
                     read_only=lambda spec: True, run=_record, on_stop=_close,
-                    failures={(BagWriteError, ValueError): 1})
+                    failures={(BagWriteError, ValueError): 1},
+                    executor_factory=lambda: BatchingExecutor(WAIT_SET_PERIOD_S))
 
 
 if __name__ == '__main__':

@@ -21,9 +21,11 @@ from typing import TypeVar, cast
 
 import rclpy
 from rclpy.clock import ROSClock
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.exceptions import InvalidHandle
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor, await_or_execute
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
+from rclpy.subscription import Subscription
 
 from bearing_sim_ros.nodes.descriptors import NodeParameterError, warn_files_without_entry
 from bearing_sim_ros.signals import StopRequest, stop_on_signals
@@ -168,6 +170,63 @@ def spin_until_stopped(duration: float | None = None) -> Run:
     return run
 
 
+class BatchingExecutor(SingleThreadedExecutor):
+    """A ``SingleThreadedExecutor`` that builds a wait set at most once per ``period`` s.
+
+    rclpy builds its wait set from every entity of every node, in Python, each time the last
+    one is used up, and a wait returns as soon as one message is there: a recorder of a fleet
+    (hundreds of subscriptions, each message its own wake-up) spends most of a core on that.
+    Waiting ``period`` s before the next wait set lets DDS queue the messages of all topics, and
+    a ready subscription's callback then runs for every message in its queue (rclpy takes one
+    per wait set), so one wait set serves all of them and no topic is limited to
+    ``1 / period`` messages per second. For nodes to which that much latency does not matter
+    (the recorder: its messages keep their receive times).
+
+    Parameters
+    ----------
+    period : float
+        Shortest time between two wait sets, s.
+    """
+
+    MAX_TAKEN = 1000
+    """Most messages taken from one subscription per wait set (a bound, not a drop: the rest
+    waits in DDS for the next one)."""
+
+    def __init__(self, period: float = 0.05, **kwargs):
+        super().__init__(**kwargs)
+        self.period = period
+        self._next_wait = 0.0
+
+    def _wait_for_ready_callbacks(self, *args, **kwargs):
+        # Called for a new wait set only when the previous one has no ready callback left.
+        delay = self._next_wait - time.monotonic()
+        if delay > 0:
+            time.sleep(delay)
+        self._next_wait = time.monotonic() + self.period
+        yield from super()._wait_for_ready_callbacks(*args, **kwargs)
+
+    def _take_subscription(self, sub):
+        # rclpy 7.1's Executor._take_subscription, taking the whole queue instead of one.
+        try:
+            with sub.handle:
+                taken: list[tuple] = []
+                while len(taken) < self.MAX_TAKEN:
+                    msg_info = sub.handle.take_message(sub.msg_type, sub.raw)
+                    if msg_info is None:
+                        break
+                    message_only = sub._callback_type is Subscription.CallbackType.MessageOnly
+                    taken.append((msg_info[0],) if message_only else msg_info)
+        except InvalidHandle:      # destroyed meanwhile: nothing to do, as in rclpy
+            return None
+        if not taken:
+            return None
+
+        async def _execute():
+            for msg_tuple in taken:
+                await await_or_execute(sub.callback, *msg_tuple)
+        return _execute
+
+
 def events_executor() -> SingleThreadedExecutor:
     """Return rclpy's EventsExecutor (``rclpy.experimental``, C++), typed as an executor.
 
@@ -272,7 +331,9 @@ def run_node(name: str, doc: str | None, make_node: Callable[[], NodeT], args=No
              run: Callable[[NodeT, SingleThreadedExecutor, StopRequest], int] | None = None,
              on_stop: Callable[[NodeT, SingleThreadedExecutor], int | None] | None = None,
              failures: Mapping[type[BaseException] | tuple[type[BaseException], ...], int]
-             | None = None, before_init: Callable[[], object] | None = None) -> int:
+             | None = None, before_init: Callable[[], object] | None = None,
+             executor_factory: Callable[[], SingleThreadedExecutor] = SingleThreadedExecutor
+             ) -> int:
     """Everything a node executable's ``main`` does, in one call; returns the exit status.
 
     Answers ``--help`` (:func:`exit_if_help`, before anything is initialised), calls
@@ -290,7 +351,7 @@ def run_node(name: str, doc: str | None, make_node: Callable[[], NodeT], args=No
         Creates the node (after ``rclpy.init``).
     params, read_only
         Parameter schema and its read-only rule, listed by ``--help``.
-    run, on_stop, failures
+    run, on_stop, failures, executor_factory
         As for :func:`spin_nodes`, with the one node instead of the sequence.
     """
     exit_if_help(args, doc, name, params, read_only)
@@ -306,4 +367,5 @@ def run_node(name: str, doc: str | None, make_node: Callable[[], NodeT], args=No
            lambda _nodes, executor, stop: run(made[0], executor, stop))
     stopped = (None if on_stop is None else
                lambda _nodes, executor: on_stop(made[0], executor))
-    return spin_nodes(make, args=args, on_stop=stopped, run=one, failures=failures, name=name)
+    return spin_nodes(make, args=args, on_stop=stopped, run=one, failures=failures, name=name,
+                      executor_factory=executor_factory)
