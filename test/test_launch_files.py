@@ -125,5 +125,26 @@ def test_the_executables_exist():
     setup = (REPO_ROOT / 'setup.py').read_text()
     for exe, module in (('bearing_sim', 'bearing_sim'), ('envelope_analyzer',
                                                          'envelope_analyzer'),
-                        ('replay', 'replay')):
+                        ('replay', 'replay'), ('bearing_fleet', 'bearing_fleet'),
+                        ('analyzer_fleet', 'analyzer_fleet')):
         assert f"'{exe} = bearing_sim_ros.nodes.{module}:main'" in setup
+
+
+def test_fleet_launch_starts_one_process_each_and_records_every_bearing(monkeypatch):
+    nodes = run_launch_file(monkeypatch, 'fleet.launch.py', bag='/data/run1', threads='2')
+    assert set(nodes) == {'bearing_fleet', 'analyzer_fleet', 'recorder'}
+    fleet_file = str(REPO_ROOT / 'config' / 'fleet_example.yaml')
+    assert nodes['bearing_fleet']['parameters'] == [fleet_file]
+    assert nodes['bearing_fleet']['arguments'] == ['--threads', '2']
+    assert nodes['analyzer_fleet']['parameters'] == [fleet_file]
+    # No name or namespace: a node-name remap would rename every bearing in the process.
+    assert not {'name', 'namespace'} & (set(nodes['bearing_fleet'])
+                                        | set(nodes['analyzer_fleet']))
+    from bearing_sim_ros.nodes import recorder
+    params = parameters(nodes['recorder'])
+    assert set(params) <= {spec.name for spec in recorder.SPECS}
+    assert params['topics'] == ['/plant/line1/pump1/vibration/', '/plant/line1/pump2/vibration/',
+                                '/plant/line1/fan1/vibration/', '/plant/line2/pump3/vibration/',
+                                '/diagnostics']
+    assert set(run_launch_file(monkeypatch, 'fleet.launch.py', analyzers='false')) == {
+        'bearing_fleet'}
