@@ -3,13 +3,14 @@
 """Wall time of ``bearing-sim dataset`` for one hour of 12 kHz signal (issue 15: <= 40 s).
 
 Run: ``.venv/bin/python bench/bench_dataset.py [--workers 2] [--scenarios 60] [--duration 60]``
-(or ``--scheduler tcp://host:8786`` for a Dask cluster). The grid: healthy and the three
-defect locations at three CWRU speeds, seeds 0-4 (60 scenarios of 60 s by default), the
-default SKF 6205 otherwise, written into a temporary directory (``--keep DIR`` keeps it). The
-wall time covers everything ``generate`` does: worker start-up (Numba's cache loads once per
-process), the model, CDR and MCAP writing, each bag read back and hashed, the manifest. A
-serial reference (one scenario in this process) gives the model's real-time factor on one core
-at the same moment, since the box is shared.
+(or ``--scheduler tcp://host:8786`` for a Dask cluster, ``--scheduler local`` for a Dask
+``LocalCluster`` of ``--workers`` processes with one thread each, started here). The grid:
+healthy and the three defect locations at three CWRU speeds, seeds 0-4 (60 scenarios of 60 s
+by default), the default SKF 6205 otherwise, written into a temporary directory (``--keep DIR``
+keeps it). The wall time covers everything ``generate`` does: worker start-up (Numba's cache
+loads once per process), the model, CDR and MCAP writing, each bag read back and hashed, the
+manifest (not a LocalCluster's own start-up). A serial reference (one scenario in this process)
+gives the model's real-time factor on one core at the same moment, since the box is shared.
 """
 
 import argparse
@@ -56,12 +57,25 @@ def main() -> None:
     try:
         print(f'machine: {describe()}', flush=True)
         print(f'grid: {describe_grid(g)}', flush=True)
-        summary = generate(g, out, workers=args.workers, scheduler=args.scheduler,
-                           progress=False)
+        cluster = None
+        scheduler = args.scheduler
+        if scheduler == 'local':
+            from dask.distributed import LocalCluster
+
+            cluster = LocalCluster(n_workers=args.workers, processes=True, threads_per_worker=1,
+                                   dashboard_address=None)
+            scheduler = cluster.scheduler_address
+        try:
+            summary = generate(g, out, workers=None if scheduler else args.workers,
+                               scheduler=scheduler, progress=False)
+        finally:
+            if cluster is not None:
+                cluster.close()
         if summary.failed or summary.made != len(g.scenarios):
             raise SystemExit(f'not a clean run: {summary}')
         signal_s = summary.simulated_s
-        where = args.scheduler or f'{args.workers} local workers'
+        where = (f'Dask LocalCluster of {args.workers} workers' if args.scheduler == 'local'
+                 else args.scheduler or f'{args.workers} local workers')
         size = sum(os.path.getsize(os.path.join(d, f)) for d, _, fs in os.walk(out) for f in fs)
         print(f'dataset ({where}): {signal_s:g} s of signal ({signal_s / 3600:.2f} h) in '
               f'{summary.wall_s:.1f} s wall = {signal_s / summary.wall_s:.1f}x real time; '
