@@ -302,3 +302,37 @@ def test_the_example_grid_of_the_package_is_valid():
     assert filecmp.cmp(_resolve_config('dataset_example.yaml'),
                        Path(__file__).resolve().parent.parent / 'config' /
                        'dataset_example.yaml', shallow=False)
+
+
+@slow
+def test_ctrl_c_of_the_command_keeps_a_consistent_dataset_that_the_next_run_finishes(tmp_path):
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    grid = tmp_path / 'grid.yaml'
+    grid.write_text('grid:\n  shaft_speed_rpm: [1750, 1772, 1797, 1760]\n'
+                    '  defect.location: [none, outer]\nduration: 2.0\n')
+    out = tmp_path / 'dataset'
+    proc = subprocess.Popen([sys.executable, '-m', 'bearing_sim_ros.cli', 'dataset', str(grid),
+                             '--out', str(out), '--workers', '2'],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120
+    while not list((out / 'bags').glob('*.json')) and proc.poll() is None \
+            and time.monotonic() < deadline:
+        time.sleep(0.02)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    if proc.returncode == 130:                       # stopped with scenarios left
+        last = err.strip().splitlines()[-1]
+        assert last.startswith('stopped by SIGINT: ') and 'the same command finishes' in last
+        assert not (out / 'manifest.csv').exists()
+        assert not any((out / '.partial').iterdir())  # half-written bags removed
+    else:                                            # the machine finished first
+        assert proc.returncode == 0, err
+    summary = generate(load_grid(grid), out, workers=2, progress=False)
+    assert summary.failed == [] and summary.made + summary.skipped == 8
+    reference = tmp_path / 'reference'
+    generate(load_grid(grid), reference, workers=1, progress=False)
+    assert tree(out) == tree(reference)
