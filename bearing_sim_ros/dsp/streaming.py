@@ -61,7 +61,8 @@ class BlockAnalysis:
     Attributes
     ----------
     freqs_hz, amplitude : numpy.ndarray
-        Squared envelope spectrum (full resolution, up to sample_rate / 2).
+        Squared envelope spectrum (full resolution, up to sample_rate / 2). ``freqs_hz`` is
+        the shared read-only axis of :mod:`.tables` (copy it to change it).
     band : BandChoice
         Demodulation band and its spectral kurtosis.
     lines : dict
