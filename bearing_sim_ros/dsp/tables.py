@@ -48,11 +48,13 @@ def rfft_freqs(n: int, sample_rate: float) -> np.ndarray:
     return _read_only(sfft.rfftfreq(n, 1.0 / sample_rate))
 
 
-@functools.lru_cache(maxsize=512)
+@functools.lru_cache(maxsize=64)
 def taper(n: int, ramp: int) -> np.ndarray:
     """Weights of ``n`` spectral bins with raised-cosine ramps of ``ramp`` bins at each edge.
 
-    Read-only; :func:`.kurtogram.taper_weights` documents the shape.
+    Read-only; :func:`.kurtogram.taper_weights` documents the shape. A stream needs a handful
+    (the band tree's widths at one rate, its band, the whole band); 64 entries of at most a
+    few 10 kB bound the memory whatever the speeds.
     """
     w = np.ones(n)
     t = min(ramp, n // 2)
