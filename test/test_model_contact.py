@@ -146,3 +146,15 @@ def test_operating_point_of_the_default_bearing():
     assert 450 / 9 < op.max_ball_load < 5 * 450 / 9
     assert op.k_total == pytest.approx(op.k_hertz_combined, rel=0.01)
     assert 100 < op.contact_damping < 5000
+
+
+@pytest.mark.parametrize('rpm', [1095.0, 1730.0, 2090.0, 2960.0, 3190.0])
+def test_static_equilibrium_converges_where_the_line_search_stalled(rpm):
+    # At these speeds Newton's method reached the minimum to femtometres while the residual
+    # force stayed at round-off above its tolerance ("no static equilibrium found"; 1730 rpm
+    # is CWRU's 3 hp speed). The balance must still hold to the load's precision.
+    op = BearingSimulator({'shaft_speed_rpm': rpm}).operating_point
+    radial = op.ball_loads * np.cos(op.contact_angles)
+    theta = 2 * np.pi * np.arange(9) / 9
+    assert np.sum(radial * np.cos(theta)) == pytest.approx(-450.0, rel=1e-6)
+    assert np.sum(op.ball_loads * np.sin(op.contact_angles)) == pytest.approx(100.0, rel=1e-6)

@@ -701,6 +701,11 @@ def static_equilibrium(layout: ContactLayout, load: float, axial_load: float):
             direction = -g
         if not np.dot(direction, g) < 0.0:          # not a descent direction: gradient step
             direction = -g
+        elif np.max(np.abs(direction)) < 1e-5:
+            # A Newton step below 10 fm: converged. The residual force left is round-off (the
+            # energy no longer resolves the step; 1730 rpm at 450 N stalled at 1.6e-5 N with a
+            # 4e-6 um step, the line search taking 1e-9 of it 200 times).
+            break
         e0 = energy(v)
         t = 1.0
         while energy(v + t * direction) > e0 + 1e-4 * t * np.dot(g, direction) and t > 1e-12:
