@@ -267,9 +267,10 @@ class AnalysisParameters:
         """Validate ``values`` (names, ranges, cross-rules) as the node does.
 
         Rules that depend on the stream are left to :meth:`config`, which knows it: without
-        a given ``sample_rate`` the rate rules (256 samples a window, bands below fs/2) are
-        checked at the largest rate here, and a geometry rule broken by some given
-        ``bearing.*`` together with the default others (the recording may have other ones).
+        a given ``sample_rate`` the rate rules (256 samples a window, bands below
+        sample_rate/2) are checked at the largest rate here, and a geometry rule broken by
+        some given ``bearing.*`` together with the default others (the recording may have
+        other ones).
 
         Raises
         ------
@@ -332,7 +333,8 @@ class AnalysisParameters:
         ------
         ParameterError
             When the combination breaks a rule (a window shorter than 256 samples at this
-            rate, a fixed band above fs/2, balls that do not fit the recorded pitch circle).
+            rate, a fixed band above sample_rate/2, balls that do not fit the recorded pitch
+            circle).
         """
         from .dsp.config import AnalyzerConfig
 

@@ -30,7 +30,7 @@ def test_bearing_entries_are_the_simulators():
     ({'detect.min_harmonics': 4}, 'detect.min_harmonics', 'detect.harmonics'),
     ({'band.mode': 'fixed', 'band.low_hz': 3000.0, 'band.high_hz': 2000.0}, 'band.high_hz',
      'band.low_hz'),
-    ({'band.mode': 'fixed', 'band.high_hz': 7000.0}, 'band.high_hz', 'fs/2 = 6000'),
+    ({'band.mode': 'fixed', 'band.high_hz': 7000.0}, 'band.high_hz', 'Nyquist (sample_rate/2) = 6000'),
     ({'band.mode': 'octave'}, 'band.mode', "'kurtogram'"),
     ({'channel': 'z'}, 'channel', "'x', 'y'"),
     ({'bearing.ball_count': 40}, 'bearing.ball_count', 'do not fit'),

@@ -45,18 +45,18 @@ ANALYZER_SPECS: tuple[ParamSpec, ...] = (
     _p('channel', 'y', 'Accelerometer axis analyzed (y = radial load direction)',
        choices=CHANNELS),
     _p('band.mode', 'kurtogram', 'Demodulation band: kurtogram (spectral kurtosis), fixed '
-       '(band.low_hz..band.high_hz) or full (0..fs/2, fs/2 = half the sample rate)',
+       '(band.low_hz..band.high_hz) or full (0..sample_rate/2)',
        choices=BAND_MODES),
     _p('band.low_hz', 2000.0, 'Lower edge of the fixed band (band.mode = fixed)', 'Hz',
        0.0, 100000.0),
-    _p('band.high_hz', 5000.0, 'Upper edge of the fixed band (band.mode = fixed), <= fs/2 '
-       '(half the sample rate)', 'Hz', 0.0, 100000.0, low_open=True),
+    _p('band.high_hz', 5000.0, 'Upper edge of the fixed band (band.mode = fixed), <= '
+       'sample_rate/2', 'Hz', 0.0, 100000.0, low_open=True),
     _p('band.max_fraction', 0.42, 'Top of the kurtogram band tree and of the full band, as a '
        "fraction of the sample rate: above it the acquisition's anti-aliasing filter has "
        'attenuated the signal, and pre-whitening would lift its ringing back (0.5 = up to '
-       'fs/2)', '', 0.1, 0.5),
-    _p('kurtogram.max_level', 5, 'Deepest kurtogram level (narrowest band fs/2/2^level, fs/2 = '
-       'half the sample rate)', '', 1, 8),
+       'sample_rate/2)', '', 0.1, 0.5),
+    _p('kurtogram.max_level', 5, 'Deepest kurtogram level (narrowest band '
+       'sample_rate/2/2^level)', '', 1, 8),
     _p('kurtogram.min_bandwidth_hz', 0.0, 'Narrowest candidate band; 0 = automatic '
        '((harmonics + 0.5) x the highest fault line)', 'Hz', 0.0, 100000.0),
     _p('prewhiten', True, 'Cepstrum pre-whitening before demodulation (removes discrete '
@@ -154,8 +154,9 @@ def _check_consistency(p: Mapping[str, Any]) -> None:
             raise ParameterError('band.high_hz', f'{hi:g} Hz must exceed band.low_hz = {lo:g} Hz')
         if hi > 0.5 * sample_rate:
             half = 0.5 * sample_rate
-            raise ParameterError('band.high_hz', f'{hi:g} Hz is above fs/2 = {half:g} Hz '
-                                                 f'(allowed: (band.low_hz, {half:g}] Hz)')
+            raise ParameterError('band.high_hz',
+                                 f'{hi:g} Hz is above Nyquist (sample_rate/2) = {half:g} Hz '
+                                 f'(allowed: (band.low_hz, {half:g}] Hz)')
     if p['detect.min_harmonics'] > p['detect.harmonics']:
         raise ParameterError('detect.min_harmonics',
                              f'{p["detect.min_harmonics"]} exceeds detect.harmonics = '
@@ -166,8 +167,9 @@ def _check_consistency(p: Mapping[str, Any]) -> None:
                              f'{p["detect.warn_db"]:g} dB (allowed: [detect.warn_db, 80] dB)')
     if p['kurtogram.min_bandwidth_hz'] > 0.5 * sample_rate:
         raise ParameterError('kurtogram.min_bandwidth_hz',
-                             f'{p["kurtogram.min_bandwidth_hz"]:g} Hz exceeds fs/2 = '
-                             f'{0.5 * sample_rate:g} Hz (allowed: [0, fs/2] Hz)')
+                             f'{p["kurtogram.min_bandwidth_hz"]:g} Hz exceeds Nyquist '
+                             f'(sample_rate/2) = {0.5 * sample_rate:g} Hz (allowed: '
+                             f'[0, {0.5 * sample_rate:g}] Hz)')
     _check_zone_boundaries(p)
     check_geometry(p)
 
