@@ -14,7 +14,8 @@ import pytest
 
 from bearing_sim_ros.nodes.runtime import help_requested
 
-NODES = ('bearing_sim', 'envelope_analyzer', 'recorder', 'replay', 'alarm_monitor')
+NODES = ('bearing_sim', 'envelope_analyzer', 'recorder', 'replay', 'alarm_monitor',
+         'bearing_fleet', 'analyzer_fleet')
 
 
 def run_node(node: str, *args: str, cwd) -> subprocess.CompletedProcess:
