@@ -37,6 +37,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 import math
 
+from numba import njit
 import numpy as np
 from scipy import signal
 
@@ -149,39 +150,23 @@ class Excitation:
         """Roughness (n + 1, z) and housing force (n + 1, 2) at the next n + 1 sample instants.
 
         Row 0 is the last row of the previous call (the current instant), so the kernel can
-        interpolate inside every sample.
+        interpolate inside every sample. Drawn and filtered by :func:`_draw_inputs` (compiled,
+        without the GIL).
         """
         z = self._rough_last.shape[0]
-        # Always draw, whatever the levels, so a live change of one never shifts the stream.
-        w = self._rough_rng.standard_normal((n, z))
-        g = self._force_rng.standard_normal((n, 2))
         if self._first:
             self._rough_last = self._rough_last * self.roughness.rms
             self._first = False
         a = math.exp(-1.0 / (self.sample_rate * self.roughness.correlation_time))
         gain = self.roughness.rms * math.sqrt(max(0.0, 1.0 - a * a))
         rough = np.empty((n + 1, z))
-        rough[0] = self._rough_last
-        if n:
-            # r_{k+1} = a r_k + sqrt(1 - a^2) sigma w_k, continuing from the last value.
-            rough[1:], _ = signal.lfilter([gain], [1.0, -a], w, axis=0,
-                                          zi=(a * self._rough_last)[None, :])
-            self._rough_last = rough[n].copy()
         force = np.empty((n + 1, 2))
-        force[0] = self._force_last
-        if n:
-            # White frame acceleration of one-sided density G up to Nyquist (variance
-            # G^2 fs / 2), its displacement and velocity, and the support's force from them.
-            accel = g * (self.frame_density * math.sqrt(0.5 * self.sample_rate))
-            k_h, c_h = self._support
-            assert self._frame_filters is not None and self._frame_zi is not None  # configured
-            total = np.zeros((n, 2))
-            for j, (num, den) in enumerate(self._frame_filters):
-                motion, self._frame_zi[j] = signal.lfilter(num, den, accel, axis=0,
-                                                           zi=self._frame_zi[j])
-                total += (k_h if j == 0 else c_h) * motion
-            force[1:] = total
-            self._force_last = force[n].copy()
+        assert self._frame_filters is not None and self._frame_zi is not None  # configured
+        (num_x, den_x), (num_v, den_v) = self._frame_filters
+        k_h, c_h = self._support
+        _draw_inputs(self._rough_rng, self._force_rng, self._rough_last, self._force_last, a,
+                     gain, self.frame_density * math.sqrt(0.5 * self.sample_rate), num_x,
+                     den_x, num_v, den_v, self._frame_zi, k_h, c_h, rough, force)
         return rough, force
 
     def turns(self, needed: int) -> np.ndarray:
@@ -201,3 +186,83 @@ class Excitation:
         """White measurement noise (n, 2), m/s^2."""
         noise = self._sensor_rng.standard_normal((n, 2))
         return noise * self.sensor_std
+
+    def add_sensor_noise(self, signal_xy: np.ndarray) -> np.ndarray:
+        """``signal_xy`` (n, 2) plus :meth:`sensor_noise` (n), the same numbers, compiled."""
+        return _add_noise(self._sensor_rng, signal_xy, self.sensor_std)
+
+
+# The inputs' arithmetic without contraction into fused multiply-adds: the same operations in
+# the same order as the NumPy and SciPy code they replace (scipy.signal.lfilter's transposed
+# direct form II), so the streams are unchanged. Numba draws from the NumPy generators
+# themselves (the same algorithms and state; the generators move on as NumPy's would).
+
+@njit(cache=True, nogil=True, error_model='numpy')
+def _lfilter_columns(num, den, x, zi, out, row0):
+    """Do ``scipy.signal.lfilter(num, den, x, axis=0, zi=zi)`` into ``out[row0:]``.
+
+    ``zi`` (order, columns) is updated in place; ``den[0]`` is 1.
+    """
+    order = den.shape[0] - 1
+    for c in range(x.shape[1]):
+        for k in range(x.shape[0]):
+            xn = x[k, c]
+            yn = zi[0, c] + num[0] * xn
+            for m in range(order - 1):
+                zi[m, c] = zi[m + 1, c] + xn * num[m + 1] - yn * den[m + 1]
+            zi[order - 1, c] = xn * num[order] - yn * den[order]
+            out[row0 + k, c] = yn
+
+
+@njit(cache=True, nogil=True, error_model='numpy')
+def _draw_inputs(rough_rng, force_rng, rough_last, force_last, a, gain, accel_scale, num_x,
+                 den_x, num_v, den_v, frame_zi, k_h, c_h, rough, force):
+    """Fill ``rough`` (n + 1, z) and ``force`` (n + 1, 2) as :meth:`Excitation.inputs` says.
+
+    ``rough_last``, ``force_last`` (the current instant, row 0) and ``frame_zi`` (the frame
+    filters' states: displacement and velocity, filter order, axis) are updated in place.
+    """
+    n = rough.shape[0] - 1
+    z = rough.shape[1]
+    # Always draw, whatever the levels, so a live change of one never shifts the stream.
+    w = rough_rng.standard_normal((n, z))
+    g = force_rng.standard_normal((n, 2))
+    for j in range(z):
+        rough[0, j] = rough_last[j]
+    force[0, 0] = force_last[0]
+    force[0, 1] = force_last[1]
+    if n == 0:
+        return
+    # r_{k+1} = a r_k + sqrt(1 - a^2) sigma w_k, continuing from the last value.
+    for j in range(z):
+        state = a * rough_last[j]
+        for k in range(n):
+            y = state + gain * w[k, j]
+            state = 0.0 * w[k, j] - (-a) * y
+            rough[k + 1, j] = y
+        rough_last[j] = rough[n, j]
+    # White frame acceleration of one-sided density G up to Nyquist (variance G^2 fs / 2),
+    # its displacement and velocity, and the support's force from them.
+    accel = g * accel_scale
+    motion = np.empty((n + 1, 2))
+    _lfilter_columns(num_x, den_x, accel, frame_zi[0], motion, 1)
+    for k in range(1, n + 1):
+        for c in range(2):
+            force[k, c] = 0.0 + k_h * motion[k, c]
+    _lfilter_columns(num_v, den_v, accel, frame_zi[1], motion, 1)
+    for k in range(1, n + 1):
+        for c in range(2):
+            force[k, c] += c_h * motion[k, c]
+    force_last[0] = force[n, 0]
+    force_last[1] = force[n, 1]
+
+
+@njit(cache=True, nogil=True, error_model='numpy')
+def _add_noise(rng, signal_xy, std):
+    """``signal_xy + rng.standard_normal(signal_xy.shape) * std`` (a new array)."""
+    noise = rng.standard_normal(signal_xy.shape)
+    out = np.empty(signal_xy.shape)
+    for k in range(signal_xy.shape[0]):
+        for c in range(signal_xy.shape[1]):
+            out[k, c] = signal_xy[k, c] + noise[k, c] * std
+    return out

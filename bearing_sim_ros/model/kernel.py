@@ -36,6 +36,17 @@ Random inputs arrive per output sample from the caller (seeded generators in
 the time step: ``rough[k, j]`` the contact-averaged roughness height seen by ball j (m) and
 ``force[k, :]`` the force of the vibrating frame on the housing through its support (N), at
 the instant of sample k (k = 0 .. n, row n being the first instant of the next call).
+
+Speed (docs/MODEL.md, Cost): the time step is the ball contacts. The candidates that can touch
+in a sample (:func:`_contact_candidates`) are gathered once a sample into lanes
+(:func:`_load_lanes`) and every RK4 stage computes them all alike without branches
+(:func:`_contacts`), so that LLVM runs that loop on vectors: its two square roots and one
+division per ball, most of the step's time, then take four balls at a time. The defect's
+dip is checked once a sample (:func:`_dips_possible`) and handled by a function of its own
+(:func:`_defect_contact`) while a ball is on it. Numba counts references to the arrays an
+inlined function takes wherever that function touches an array under a branch (an atomic
+increment and decrement per call, which once took 16 % of the time step): the inlined helpers
+here touch arrays only in straight code and loops, and the ones that branch are called.
 """
 
 from __future__ import annotations
@@ -71,6 +82,9 @@ N_AUX = 12
 N_OUT = 4
 
 TWO_PI = 2.0 * math.pi
+
+LANES = 8
+"""The contact candidates are padded to a multiple of this many lanes (two AVX2 vectors)."""
 
 # Defect kinds (as in .defect).
 _OUTER, _INNER, _BALL = 1, 2, 3
@@ -219,39 +233,122 @@ def _sample_dips(p, z, ball_angle, cage, w_cage, shaft, spin, offset, phase, dt,
 
 
 @njit(cache=True, nogil=True, inline='always', error_model='numpy', fastmath={'contract'})
-def derivatives(p, cos_offset, sin_offset, balls, n_balls, rough0, rough1, frac, noise, body,
-                c_cage, s_cage, w_cage, c_sh, s_sh, dip):
-    """Right-hand side of the equations of motion at one instant.
+def _dips_possible(p, z, ball_angle, cage, w_cage, shaft, spin, phase, span):
+    """Whether a ball can be on the defect at any stage instant of the next sample.
 
-    Only the ``n_balls`` balls listed in ``balls`` can be in contact (the caller's choice,
-    :func:`_contact_candidates`). ``body`` is the translational state (xs, ys, zs, vxs, vys,
-    vzs, xh, yh, vxh, vyh, xr, yr, vxr, vyr); ``c_cage``, ``s_cage`` and ``c_sh``, ``s_sh`` are
-    cos and sin of the cage and shaft angles (kept by the caller); ``rough0``/``rough1`` the
-    roughness heights of every ball at the sample instants around this one and ``frac`` the
-    fraction of the sample elapsed; ``dip`` the defect's (ball, H_f, dH_f/dt, load share) of
-    :func:`_defect_dip` (computed by the caller, which keeps the time step free of calls);
-    ``noise`` the frame's force (x, y) on the housing through its support.
-
-    Returns (axs, ays, azs, axh, ayh, axr, ayr, dw_cage, w_spin, fx, fy, fz, n_loaded): the
-    accelerations, the cage's angular acceleration, the ball spin speed, the total contact
-    force on the shaft and the number of loaded balls.
+    Conservative (it may say yes when :func:`_sample_dips` then finds no ball): every ball's
+    angle past the defect's leading edge at the sample's start, against the defect's width
+    widened by how far the angles advance in the sample (``span`` seconds at its starting
+    speeds, as :func:`_sample_dips` advances them) and 1e-6 rad for rounding. A ball spends
+    a few samples on a defect per pass and the rest far from it: only those samples pay for
+    the 3 x substeps dips.
     """
-    xs, ys, zs, vxs, vys, vzs, xh, yh, vxh, vyh, xr, yr, vxr, vyr = body
-    noise_x, noise_y = noise
-    k_z = p[P_K]
-    a_free = p[P_A]
-    r0 = p[P_R0]
-    r_m = p[P_PITCH_RADIUS]
-    # Slip speed at both contacts (eq. 30-32 with the spin in quasi-static balance).
-    slip = r_m * (p[P_W_NO_SLIP] - w_cage)
-    mu = traction_coefficient(slip, p[P_MU_MAX], p[P_MU_SLOPE])      # eq. 34
-    w_spin = spin_speed(p, w_cage)
-    i_def, h_f, dh_f, share = dip
+    kind = int(p[P_DEFECT_KIND])
+    phi_q = p[P_DEFECT_PHI]
+    if kind == _BALL:
+        slack = abs(spin_speed(p, w_cage)) * span + 1e-6
+        a = spin - p[P_DEFECT_ANGLE] - phase
+        a -= math.pi * math.floor(a * (1.0 / math.pi))          # either face: mod pi
+        return a <= phi_q + slack or a >= math.pi - slack
+    if kind == _OUTER:
+        rel = cage - p[P_DEFECT_ANGLE]
+        rate = w_cage
+    else:
+        rel = cage - shaft - p[P_DEFECT_ANGLE]
+        rate = w_cage - p[P_SHAFT_SPEED]
+    slack = abs(rate) * span + 1e-6
+    near = False
+    for i in range(z):
+        a = rel + ball_angle[i]
+        a -= TWO_PI * math.floor(a * (1.0 / TWO_PI))
+        near |= (a <= phi_q + slack) | (a >= TWO_PI - slack)
+    return near
 
-    # Cage frame: with u = x sin(theta_c) + y cos(theta_c), w = x cos(theta_c) - y sin(theta_c)
-    # of the shaft relative to the housing, ball i's radial approach x sin(theta_i) +
-    # y cos(theta_i) (eq. 4) is u cos(a_i) + w sin(a_i), a_i = 2 pi i / z (eq. 5); its rate
-    # adds the ball's orbit, w_c (w cos(a_i) - u sin(a_i)).
+
+@njit(cache=True, nogil=True, inline='always', error_model='numpy', fastmath={'contract'})
+def _load_lanes(cos_offset, sin_offset, rough, k, balls, n_balls, a_free, lanes, lane_of):
+    """Gather the contact candidates' data into ``lanes`` for :func:`_contacts`.
+
+    ``lanes[0:4, j]`` are cos and sin of candidate j's angle in the cage frame, its roughness
+    height at the sample's start (``rough[k]``) and its change over the sample (to
+    ``rough[k + 1]``); ``lane_of[i]`` is ball i's lane (-1 if it cannot touch). The lanes are
+    padded to a multiple of ``LANES`` with balls that cannot touch (roughness beyond the free
+    distance: no reach), so that the contact loop runs over whole vectors without a remainder.
+    Returns the padded count.
+    """
+    n_pad = (n_balls + LANES - 1) // LANES * LANES
+    for i in range(lane_of.shape[0]):
+        lane_of[i] = -1
+    for j in range(n_balls):
+        i = balls[j]
+        rg = rough[k, i]
+        lanes[0, j] = cos_offset[i]
+        lanes[1, j] = sin_offset[i]
+        lanes[2, j] = rg
+        lanes[3, j] = rough[k + 1, i] - rg
+        lane_of[i] = j
+    for j in range(n_balls, n_pad):
+        lanes[0, j] = 0.0
+        lanes[1, j] = 0.0
+        lanes[2, j] = 2.0 * a_free
+        lanes[3, j] = 0.0
+    return n_pad
+
+
+@njit(cache=True, nogil=True, inline='always', error_model='numpy', fastmath={'contract'})
+def _lane_sums(lanes, work, n_balls, c_cage, s_cage):
+    """Return the balls' total force on the shaft in the fixed frame and the sum of their loads.
+
+    ``work`` holds each lane's Q_i cos(alpha_i), Q_i zs, 1 / distance and Q_i (zero out of
+    contact; :func:`_contacts`), summed over the ``n_balls`` candidates in ball order;
+    ``c_cage``, ``s_cage`` are cos and sin of the cage angle. Returns (fx, fy, fz, q_sum).
+    """
+    f_u = 0.0
+    f_w = 0.0
+    f_z = 0.0
+    q_sum = 0.0
+    for j in range(n_balls):
+        qr = work[0, j]
+        f_u += qr * lanes[0, j]
+        f_w += qr * lanes[1, j]
+        f_z += work[1, j] * work[2, j]
+        q_sum += work[3, j]
+    # Back to the fixed frame: sum_i Q_i cos(alpha_i) (sin theta_i, cos theta_i).
+    return s_cage * f_u + c_cage * f_w, c_cage * f_u - s_cage * f_w, f_z, q_sum
+
+
+@njit(cache=True, nogil=True, inline='always', error_model='numpy', fastmath={'contract'})
+def _loaded(work, n_pad):
+    """Return how many of the lanes of ``work`` (:func:`_contacts`) carry a load."""
+    n = 0
+    for j in range(n_pad):
+        n += 1 if work[3, j] > 0.0 else 0
+    return n
+
+
+@njit(cache=True, nogil=True, inline='always', error_model='numpy', fastmath={'contract'})
+def _contacts(p, lanes, n_pad, n_balls, work, frac, body, c_cage, s_cage, w_cage):
+    """Total force of the balls on the shaft, summed over the contact candidates.
+
+    Only the candidates gathered in ``lanes`` (:func:`_load_lanes`, ``n_pad`` lanes) can be in
+    contact (the caller's choice, :func:`_contact_candidates`); ``work`` (4, n_pad) receives
+    each one's normal load Q_i and its components (:func:`_lane_sums`). ``body`` is the
+    translational state (:func:`derivatives`); ``c_cage``, ``s_cage`` cos and sin of the cage
+    angle (kept by the caller), ``w_cage`` its speed; ``frac`` the fraction of the sample
+    elapsed (the roughness is interpolated across it).
+
+    Cage frame: with u = x sin(theta_c) + y cos(theta_c), w = x cos(theta_c) - y sin(theta_c)
+    of the shaft relative to the housing, ball i's radial approach x sin(theta_i) +
+    y cos(theta_i) (eq. 4) is u cos(a_i) + w sin(a_i), a_i its place in the cage (eq. 5,
+    whose cos and sin the lanes hold); its rate adds the ball's orbit,
+    w_c (w cos(a_i) - u sin(a_i)).
+
+    Every lane is computed alike, without branches, so that the loop runs on whole vectors:
+    its square roots and division, which take most of the time step, four or eight at a time.
+
+    Returns (fx, fy, fz, q_sum) of :func:`_lane_sums`.
+    """
+    xs, ys, zs, vxs, vys, vzs, xh, yh, vxh, vyh = body[:10]
     x = xs - xh
     y = ys - yh
     vx = vxs - vxh
@@ -260,52 +357,104 @@ def derivatives(p, cos_offset, sin_offset, balls, n_balls, rough0, rough1, frac,
     w = x * c_cage - y * s_cage
     vu = vx * s_cage + vy * c_cage + w_cage * w
     vw = vx * c_cage - vy * s_cage - w_cage * u
+    k_z = p[P_K]
+    a_free = p[P_A]
+    r0 = p[P_R0]
     c_ref = p[P_C_CONTACT] * p[P_INV_ROOT_DELTA_REF]
     rate_scale = p[P_SAMPLE_RATE]
     s2 = zs * zs
-    f_u = 0.0
-    f_w = 0.0
-    f_z = 0.0
-    q_sum = 0.0
-    n_loaded = 0
-    for j in range(n_balls):
-        i = balls[j]
-        ca = cos_offset[i]
-        sa = sin_offset[i]
+    for j in range(n_pad):
+        ca = lanes[0, j]
+        sa = lanes[1, j]
         rad = r0 + u * ca + w * sa
-        rg = rough0[i]
-        dr = rough1[i] - rg
+        dr = lanes[3, j]
         # In contact (eq. 38) when the centres are further apart than A less the roughness
-        # height (eq. 4): compared squared, so that the balls out of the load zone cost no
-        # square root.
-        reach = a_free - rg - frac * dr
+        # height (eq. 4).
+        reach = a_free - lanes[2, j] - frac * dr
         dist2 = rad * rad + s2
-        if dist2 > reach * reach and reach > 0.0:
-            dist = math.sqrt(dist2)
-            delta = dist - reach
-            inv = 1.0 / dist
-            rate = (rad * (vu * ca + vw * sa) + zs * vzs) * inv + dr * rate_scale
-            # eq. 1, 28 and the film's damping along the normal at this ball's own approach
-            # (eq. 23-25, 29 per contact; c ~ a ~ delta^0.5, docs/MODEL.md).
-            q = (k_z * delta + c_ref * rate) * math.sqrt(delta)
-            if i == i_def:
-                # The pit takes H_f off the approach (eq. 11) of the strip of the contact it
-                # spans, which carries `share` of the load; the rest of the ellipse bridges it.
-                dip = delta - h_f
-                q_dip = 0.0
-                if dip > 0.0:
-                    q_dip = (k_z * dip + c_ref * (rate - dh_f)) * math.sqrt(dip)
-                q = (1.0 - share) * q + share * max(q_dip, 0.0)
-            if q > 0.0:                    # a lubricated contact pushes, it does not pull
-                qr = q * rad * inv         # radial component, Q cos(alpha_i)
-                f_u += qr * ca
-                f_w += qr * sa
-                f_z += q * zs * inv        # axial component, Q sin(alpha_i)
-                q_sum += q
-                n_loaded += 1
-    # Back to the fixed frame: sum_i Q_i cos(alpha_i) (sin theta_i, cos theta_i).
-    fx = s_cage * f_u + c_cage * f_w
-    fy = c_cage * f_u - s_cage * f_w
+        dist = math.sqrt(dist2)
+        delta = dist - reach
+        inv = 1.0 / dist
+        rate = (rad * (vu * ca + vw * sa) + zs * vzs) * inv + dr * rate_scale
+        # eq. 1, 28 and the film's damping along the normal at this ball's own approach
+        # (eq. 23-25, 29 per contact; c ~ a ~ delta^0.5, docs/MODEL.md). A lubricated
+        # contact pushes, it does not pull.
+        q = (k_z * delta + c_ref * rate) * math.sqrt(max(delta, 0.0))
+        q = q if (dist2 > reach * reach) & (reach > 0.0) & (q > 0.0) else 0.0
+        work[0, j] = q * rad * inv                 # radial component, Q cos(alpha_i)
+        work[1, j] = q * zs                        # axial component Q sin(alpha_i), x dist
+        work[2, j] = inv
+        work[3, j] = q
+    return _lane_sums(lanes, work, n_balls, c_cage, s_cage)
+
+
+@njit(cache=True, nogil=True, error_model='numpy', fastmath={'contract'})
+def _defect_contact(p, lanes, n_balls, work, j, h_f, dh_f, share, frac, body, c_cage, s_cage,
+                    w_cage):
+    """:func:`_contacts` again with lane ``j`` on the defect (dip H_f, rate dH_f/dt, share).
+
+    The pit takes H_f off the approach (eq. 11) of the strip of the contact it spans, which
+    carries ``share`` of the load; the rest of the ellipse bridges it. A function of its own,
+    called only while a ball is on the defect, so that the time step stays free of branches
+    (and of the reference counting Numba adds around them).
+    """
+    xs, ys, zs, vxs, vys, vzs, xh, yh, vxh, vyh = body[:10]
+    x = xs - xh
+    y = ys - yh
+    vx = vxs - vxh
+    vy = vys - vyh
+    u = x * s_cage + y * c_cage
+    w = x * c_cage - y * s_cage
+    vu = vx * s_cage + vy * c_cage + w_cage * w
+    vw = vx * c_cage - vy * s_cage - w_cage * u
+    k_z = p[P_K]
+    c_ref = p[P_C_CONTACT] * p[P_INV_ROOT_DELTA_REF]
+    ca = lanes[0, j]
+    sa = lanes[1, j]
+    rad = p[P_R0] + u * ca + w * sa
+    dr = lanes[3, j]
+    reach = p[P_A] - lanes[2, j] - frac * dr
+    dist2 = rad * rad + zs * zs
+    q = 0.0
+    inv = 0.0
+    if dist2 > reach * reach and reach > 0.0:
+        dist = math.sqrt(dist2)
+        delta = dist - reach
+        inv = 1.0 / dist
+        rate = (rad * (vu * ca + vw * sa) + zs * vzs) * inv + dr * p[P_SAMPLE_RATE]
+        q = (k_z * delta + c_ref * rate) * math.sqrt(delta)
+        dip = delta - h_f
+        q_dip = 0.0
+        if dip > 0.0:
+            q_dip = (k_z * dip + c_ref * (rate - dh_f)) * math.sqrt(dip)
+        q = max((1.0 - share) * q + share * max(q_dip, 0.0), 0.0)
+    work[0, j] = q * rad * inv
+    work[1, j] = q * zs
+    work[2, j] = inv
+    work[3, j] = q
+    return _lane_sums(lanes, work, n_balls, c_cage, s_cage)
+
+
+@njit(cache=True, nogil=True, inline='always', error_model='numpy', fastmath={'contract'})
+def derivatives(p, body, noise, w_cage, c_sh, s_sh, fx, fy, f_z, q_sum):
+    """Right-hand side of the equations of motion at one instant, given the contact forces.
+
+    ``body`` is the translational state (xs, ys, zs, vxs, vys, vzs, xh, yh, vxh, vyh, xr, yr,
+    vxr, vyr); ``w_cage`` the cage speed; ``c_sh``, ``s_sh`` cos and sin of the shaft angle
+    (kept by the caller); ``noise`` the frame's force (x, y) on the housing through its
+    support; ``fx``, ``fy``, ``f_z``, ``q_sum`` the balls' total force on the shaft and the sum
+    of their loads (:func:`_contacts`).
+
+    Returns (axs, ays, azs, axh, ayh, axr, ayr, dw_cage, w_spin): the accelerations, the
+    cage's angular acceleration and the ball spin speed.
+    """
+    xs, ys, zs, vxs, vys, vzs, xh, yh, vxh, vyh, xr, yr, vxr, vyr = body
+    noise_x, noise_y = noise
+    r_m = p[P_PITCH_RADIUS]
+    # Slip speed at both contacts (eq. 30-32 with the spin in quasi-static balance).
+    slip = r_m * (p[P_W_NO_SLIP] - w_cage)
+    mu = traction_coefficient(slip, p[P_MU_MAX], p[P_MU_SLOPE])      # eq. 34
+    w_spin = spin_speed(p, w_cage)
     # Traction mu Q_i opposes the balls' drive at both races (eq. 35): along -t_i, with
     # t_i = (cos theta_i, -sin theta_i) the direction of increasing theta.
     ftx = -mu * fy
@@ -333,33 +482,40 @@ def derivatives(p, cos_offset, sin_offset, balls, n_balls, rough0, rough1, frac,
     inv_mr = p[P_INV_MASS_R]
     drag = p[P_DRAG_LIN] * w_cage + p[P_DRAG_QUAD] * w_cage * abs(w_cage)
     dw_cage = (2.0 * r_m * mu * q_sum - drag) * p[P_INV_INERTIA]
-    return (axs, ays, azs, axh, ayh, frx * inv_mr, fry * inv_mr, dw_cage, w_spin,
-            fx, fy, f_z, n_loaded)
+    return axs, ays, azs, axh, ayh, frx * inv_mr, fry * inv_mr, dw_cage, w_spin
 
 
 @njit(cache=True, nogil=True, inline='always', error_model='numpy', fastmath={'contract'})
-def _sos_step(sos, zi, channel, value):
-    """One sample through cascaded biquads (transposed direct form II), state in ``zi``."""
+def _sos_step(sos, zi, value0, value1):
+    """Filter one sample of channels 0 and 1 through the cascaded biquads ``sos``.
+
+    Transposed direct form II, state in ``zi``; the two channels' chains interleaved.
+    """
     for j in range(sos.shape[0]):
-        out = sos[j, 0] * value + zi[channel, j, 0]
-        zi[channel, j, 0] = sos[j, 1] * value - sos[j, 4] * out + zi[channel, j, 1]
-        zi[channel, j, 1] = sos[j, 2] * value - sos[j, 5] * out
-        value = out
-    return value
+        out0 = sos[j, 0] * value0 + zi[0, j, 0]
+        out1 = sos[j, 0] * value1 + zi[1, j, 0]
+        zi[0, j, 0] = sos[j, 1] * value0 - sos[j, 4] * out0 + zi[0, j, 1]
+        zi[1, j, 0] = sos[j, 1] * value1 - sos[j, 4] * out1 + zi[1, j, 1]
+        zi[0, j, 1] = sos[j, 2] * value0 - sos[j, 5] * out0
+        zi[1, j, 1] = sos[j, 2] * value1 - sos[j, 5] * out1
+        value0 = out0
+        value1 = out1
+    return value0, value1
 
 
 @njit(cache=True, nogil=True, inline='always', error_model='numpy', fastmath={'contract'})
-def _contact_candidates(p, cos_offset, sin_offset, rough0, rough1, x, y, s, vx, vy, vz, cage,
+def _contact_candidates(p, cos_offset, sin_offset, rough, k, x, y, s, vx, vy, vz, c, sn,
                         w_cage, sample_rate, balls):
-    """List in ``balls`` the balls that can touch during the next sample; return how many.
+    """List in ``balls`` the balls that can touch during sample k; return how many.
+
+    ``rough[k]`` and ``rough[k + 1]`` are the roughness heights at the sample's two ends.
 
     A ball further than ``margin`` from contact cannot reach it within one sample: the margin
     covers the relative motion of shaft and housing (three times the current speed over the
     sample), the balls' orbit (twice) and 1 um, far more than a sample's change in practice.
+    ``c``, ``sn`` are cos and sin of the cage angle.
     """
     z = cos_offset.shape[0]
-    c = math.cos(cage)
-    sn = math.sin(cage)
     u = x * sn + y * c
     w = x * c - y * sn
     speed = abs(vx) + abs(vy) + abs(vz)
@@ -371,14 +527,13 @@ def _contact_candidates(p, cos_offset, sin_offset, rough0, rough1, x, y, s, vx, 
     n = 0
     for i in range(z):
         rad = r0 + u * cos_offset[i] + w * sin_offset[i]
-        reach = reach0 - max(rough0[i], rough1[i])
-        if reach <= 0.0 or rad * rad + s2 > reach * reach:
-            balls[n] = i
-            n += 1
+        reach = reach0 - max(rough[k, i], rough[k + 1, i])
+        balls[n] = i                       # kept if it can touch (module doc: no branch)
+        n += 1 if (reach <= 0.0) | (rad * rad + s2 > reach * reach) else 0
     return n
 
 
-@njit(cache=True, nogil=True, inline='always', error_model='numpy', fastmath={'contract'})
+@njit(cache=True, nogil=True, error_model='numpy', fastmath={'contract'})
 def _record_impacts(p, ball_angle, cos_offset, sin_offset, k, cage0, cage, shaft0, shaft,
                     spin0, spin, offset, phase, x, y, s, impacts, count):
     """Append the times in sample k at which a loaded ball crossed the defect's middle.
@@ -501,41 +656,65 @@ def integrate(state, p, pocket, n_samples, substeps, rough, force, turns, out, a
     defective = p[P_DEFECT_KIND] != 0.0
     small_play = p[P_POCKET] < 0.02               # rad: the series of _place_balls is exact
     ball_angle = np.empty(z_balls)
+    nominal = np.empty(z_balls)                 # ball i's nominal place in the cage, rad
+    turns_at = np.empty(z_balls)                # whole turns of ball i at the sample's start
+    for i in range(z_balls):
+        nominal[i] = i * (TWO_PI / z_balls)
+        turns_at[i] = math.floor((cage + nominal[i]) / TWO_PI)
     cos_nominal = np.cos(np.arange(z_balls) * (TWO_PI / z_balls))
     sin_nominal = np.sin(np.arange(z_balls) * (TWO_PI / z_balls))
     cos_offset = np.empty(z_balls)
     sin_offset = np.empty(z_balls)
     balls = np.empty(z_balls, np.int64)
+    n_lanes = (z_balls + LANES - 1) // LANES * LANES
+    lanes = np.empty((4, n_lanes))
+    work = np.empty((4, n_lanes))
+    lane_of = np.empty(z_balls, np.int64)
+    span = substeps * dt                        # a sample, s
+    dips_clear = True                           # dip_lane holds no ball
     # The defect's dip at every stage instant of a sample (_sample_dips); none if healthy.
     dip_ball = np.full(3 * substeps, -1, np.int64)
+    dip_lane = np.full(3 * substeps, -1, np.int64)
     dip_depth = np.zeros(3 * substeps)
     dip_rate = np.zeros(3 * substeps)
     dip_share = np.zeros(3 * substeps)
     used = 0
     n_impacts = 0
     for k in range(n_samples):
-        r0 = rough[k]
-        r1 = rough[k + 1]
         # The balls' places change far less in a sample than any contact does in a step.
         _place_balls(cage, pocket, ball_angle, cos_offset, sin_offset, cos_nominal, sin_nominal,
                      small_play)
-        if defective:
+        dips = defective and _dips_possible(p, z_balls, ball_angle, cage, w_cage, shaft, spin,
+                                            phase, span)
+        if dips:
             _sample_dips(p, z_balls, ball_angle, cage, w_cage, shaft, spin, offset, phase, dt,
                          substeps, dip_ball, dip_depth, dip_rate, dip_share)
-        n_balls = _contact_candidates(p, cos_offset, sin_offset, r0, r1, xs - xh, ys - yh, zs,
-                                      vxs - vxh, vys - vyh, vzs, cage, w_cage, p[P_SAMPLE_RATE],
-                                      balls)
-        nx0, ny0 = force[k, 0], force[k, 1]
-        dnx, dny = force[k + 1, 0] - nx0, force[k + 1, 1] - ny0
         # One sin/cos per sample and angle (so rounding never accumulates); within the sample
         # the cage's cos/sin are carried from step to step by its increments, which are below
         # w_c dt, where the series of _rotate is exact to rounding.
+        c_step = math.cos(cage)
+        s_step = math.sin(cage)
+        n_balls = _contact_candidates(p, cos_offset, sin_offset, rough, k, xs - xh, ys - yh, zs,
+                                      vxs - vxh, vys - vyh, vzs, c_step, s_step, w_cage,
+                                      p[P_SAMPLE_RATE], balls)
+        n_pad = _load_lanes(cos_offset, sin_offset, rough, k, balls, n_balls, p[P_A], lanes,
+                            lane_of)
+        # The lane of the ball on the defect at each stage instant (-1: none, or it cannot
+        # touch).
+        if dips:
+            for m in range(3 * substeps):
+                dip_lane[m] = lane_of[dip_ball[m]] if dip_ball[m] >= 0 else -1
+            dips_clear = False
+        elif not dips_clear:
+            for m in range(3 * substeps):
+                dip_lane[m] = -1
+            dips_clear = True
+        nx0, ny0 = force[k, 0], force[k, 1]
+        dnx, dny = force[k + 1, 0] - nx0, force[k + 1, 1] - ny0
         cage0 = cage
         shaft0 = shaft
         spin0 = spin
         xs0, ys0, zs0 = xs - xh, ys - yh, zs
-        c_step = math.cos(cage)
-        s_step = math.sin(cage)
         cage_step = cage
         cs_step = math.cos(shaft)
         ss_step = math.sin(shaft)
@@ -547,22 +726,25 @@ def integrate(state, p, pocket, n_samples, substeps, rough, force, turns, out, a
             f1 = (s + 1.0) * inv_sub
             m0 = 3 * s                  # this step's entries in the dip arrays
             # The four RK4 stages are written out: a loop over them with the state in arrays
-            # ran slower under Numba.
+            # ran slower under Numba. Each: the contact forces (_contacts; _defect_contact
+            # while a ball is on the defect), then the slopes (derivatives).
             # Stage 1.
             c_step, s_step = _rotate(c_step, s_step, cage - cage_step)
             cage_step = cage
             cc, sc = c_step, s_step
             csh, ssh = cs_step, ss_step
-            (a1xs, a1ys, a1zs, a1xh, a1yh, a1xr, a1yr, d1w, s1, fx, fy, fz,
-             nl) = derivatives(p, cos_offset, sin_offset, balls, n_balls, r0, r1,
-                               f0, (nx0 + f0 * dnx, ny0 + f0 * dny),
-                               (xs, ys, zs, vxs, vys, vzs, xh, yh, vxh, vyh, xr, yr, vxr, vyr),
-                               cc, sc, w_cage, csh, ssh,
-                               (dip_ball[m0], dip_depth[m0], dip_rate[m0], dip_share[m0]))
+            body = (xs, ys, zs, vxs, vys, vzs, xh, yh, vxh, vyh, xr, yr, vxr, vyr)
+            fx, fy, fz, q_sum = _contacts(p, lanes, n_pad, n_balls, work, f0, body, cc, sc, w_cage)
+            if dip_lane[m0] >= 0:
+                fx, fy, fz, q_sum = _defect_contact(
+                    p, lanes, n_balls, work, dip_lane[m0], dip_depth[m0], dip_rate[m0],
+                    dip_share[m0], f0, body, cc, sc, w_cage)
+            (a1xs, a1ys, a1zs, a1xh, a1yh, a1xr, a1yr, d1w, s1) = derivatives(
+                p, body, (nx0 + f0 * dnx, ny0 + f0 * dny), w_cage, csh, ssh,
+                fx, fy, fz, q_sum)
             # Anti-aliasing: the sensor's acceleration at every step goes through the
             # low-pass, as in a data-acquisition front end; every `substeps`-th is kept.
-            o0 = _sos_step(aa_sos, aa_state, 0, a1xr)
-            o1 = _sos_step(aa_sos, aa_state, 1, a1yr)
+            o0, o1 = _sos_step(aa_sos, aa_state, a1xr, a1yr)
             mean_x += a1xs
             mean_y += a1ys
             if s == 0:
@@ -574,7 +756,7 @@ def integrate(state, p, pocket, n_samples, substeps, rough, force, turns, out, a
                 aux_out[k, AUX_CAGE] = cage
                 aux_out[k, AUX_SHAFT] = shaft
                 aux_out[k, AUX_SPIN] = spin
-                aux_out[k, AUX_LOADED] = nl
+                aux_out[k, AUX_LOADED] = _loaded(work, n_pad)
                 aux_out[k, AUX_X] = xs - xh
                 aux_out[k, AUX_Y] = ys - yh
                 aux_out[k, AUX_Z] = zs
@@ -586,51 +768,63 @@ def integrate(state, p, pocket, n_samples, substeps, rough, force, turns, out, a
             cc, sc = _rotate(c_step, s_step, e)
             csh = cs_step * cos_h - ss_step * sin_h
             ssh = ss_step * cos_h + cs_step * sin_h
-            (a2xs, a2ys, a2zs, a2xh, a2yh, a2xr, a2yr, d2w, s2, fx2, fy2,
-             fz2, nl2) = derivatives(p, cos_offset, sin_offset, balls, n_balls,
-                                          r0, r1, fh, (nx0 + fh * dnx, ny0 + fh * dny),
-                              (xs + h * vxs, ys + h * vys, zs + h * vzs,
-                               vxs + h * a1xs, vys + h * a1ys, vzs + h * a1zs,
-                               xh + h * vxh, yh + h * vyh, vxh + h * a1xh, vyh + h * a1yh,
-                               xr + h * vxr, yr + h * vyr, vxr + h * a1xr, vyr + h * a1yr),
-                              cc, sc, w_cage + h * d1w, csh, ssh,
-                              (dip_ball[m0 + 1], dip_depth[m0 + 1], dip_rate[m0 + 1],
-                               dip_share[m0 + 1]))
+            w_stage = w_cage + h * d1w
+            body = (xs + h * vxs, ys + h * vys, zs + h * vzs,
+                    vxs + h * a1xs, vys + h * a1ys, vzs + h * a1zs,
+                    xh + h * vxh, yh + h * vyh, vxh + h * a1xh, vyh + h * a1yh,
+                    xr + h * vxr, yr + h * vyr, vxr + h * a1xr, vyr + h * a1yr)
+            fx, fy, fz, q_sum = _contacts(p, lanes, n_pad, n_balls, work, fh, body, cc, sc,
+                                          w_stage)
+            if dip_lane[m0 + 1] >= 0:
+                fx, fy, fz, q_sum = _defect_contact(
+                    p, lanes, n_balls, work, dip_lane[m0 + 1], dip_depth[m0 + 1],
+                    dip_rate[m0 + 1], dip_share[m0 + 1], fh, body, cc, sc, w_stage)
+            (a2xs, a2ys, a2zs, a2xh, a2yh, a2xr, a2yr, d2w, s2) = derivatives(
+                p, body, (nx0 + fh * dnx, ny0 + fh * dny), w_stage, csh, ssh,
+                fx, fy, fz, q_sum)
             # Stage 3 (at t + dt/2, from the stage-2 slopes).
             e = h * (w_cage + h * d1w)
             cc, sc = _rotate(c_step, s_step, e)
-            (a3xs, a3ys, a3zs, a3xh, a3yh, a3xr, a3yr, d3w, s3, fx3, fy3,
-             fz3, nl3) = derivatives(p, cos_offset, sin_offset, balls, n_balls,
-                                          r0, r1, fh, (nx0 + fh * dnx, ny0 + fh * dny),
-                              (xs + h * (vxs + h * a1xs), ys + h * (vys + h * a1ys),
-                               zs + h * (vzs + h * a1zs),
-                               vxs + h * a2xs, vys + h * a2ys, vzs + h * a2zs,
-                               xh + h * (vxh + h * a1xh), yh + h * (vyh + h * a1yh),
-                               vxh + h * a2xh, vyh + h * a2yh,
-                               xr + h * (vxr + h * a1xr), yr + h * (vyr + h * a1yr),
-                               vxr + h * a2xr, vyr + h * a2yr),
-                              cc, sc, w_cage + h * d2w, csh, ssh,
-                              (dip_ball[m0 + 1], dip_depth[m0 + 1], dip_rate[m0 + 1],
-                               dip_share[m0 + 1]))
+            w_stage = w_cage + h * d2w
+            body = (xs + h * (vxs + h * a1xs), ys + h * (vys + h * a1ys),
+                    zs + h * (vzs + h * a1zs),
+                    vxs + h * a2xs, vys + h * a2ys, vzs + h * a2zs,
+                    xh + h * (vxh + h * a1xh), yh + h * (vyh + h * a1yh),
+                    vxh + h * a2xh, vyh + h * a2yh,
+                    xr + h * (vxr + h * a1xr), yr + h * (vyr + h * a1yr),
+                    vxr + h * a2xr, vyr + h * a2yr)
+            fx, fy, fz, q_sum = _contacts(p, lanes, n_pad, n_balls, work, fh, body, cc, sc,
+                                          w_stage)
+            if dip_lane[m0 + 1] >= 0:
+                fx, fy, fz, q_sum = _defect_contact(
+                    p, lanes, n_balls, work, dip_lane[m0 + 1], dip_depth[m0 + 1],
+                    dip_rate[m0 + 1], dip_share[m0 + 1], fh, body, cc, sc, w_stage)
+            (a3xs, a3ys, a3zs, a3xh, a3yh, a3xr, a3yr, d3w, s3) = derivatives(
+                p, body, (nx0 + fh * dnx, ny0 + fh * dny), w_stage, csh, ssh,
+                fx, fy, fz, q_sum)
             # Stage 4 (at t + dt, from the stage-3 slopes).
             sh = shaft + w_shaft * dt
             e = dt * (w_cage + h * d2w)
             cc, sc = _rotate(c_step, s_step, e)
             csh = cs_step * cos_dt - ss_step * sin_dt
             ssh = ss_step * cos_dt + cs_step * sin_dt
-            (a4xs, a4ys, a4zs, a4xh, a4yh, a4xr, a4yr, d4w, s4, fx4, fy4,
-             fz4, nl4) = derivatives(p, cos_offset, sin_offset, balls, n_balls,
-                                          r0, r1, f1, (nx0 + f1 * dnx, ny0 + f1 * dny),
-                              (xs + dt * (vxs + h * a2xs), ys + dt * (vys + h * a2ys),
-                               zs + dt * (vzs + h * a2zs),
-                               vxs + dt * a3xs, vys + dt * a3ys, vzs + dt * a3zs,
-                               xh + dt * (vxh + h * a2xh), yh + dt * (vyh + h * a2yh),
-                               vxh + dt * a3xh, vyh + dt * a3yh,
-                               xr + dt * (vxr + h * a2xr), yr + dt * (vyr + h * a2yr),
-                               vxr + dt * a3xr, vyr + dt * a3yr),
-                              cc, sc, w_cage + dt * d3w, csh, ssh,
-                              (dip_ball[m0 + 2], dip_depth[m0 + 2], dip_rate[m0 + 2],
-                               dip_share[m0 + 2]))
+            w_stage = w_cage + dt * d3w
+            body = (xs + dt * (vxs + h * a2xs), ys + dt * (vys + h * a2ys),
+                    zs + dt * (vzs + h * a2zs),
+                    vxs + dt * a3xs, vys + dt * a3ys, vzs + dt * a3zs,
+                    xh + dt * (vxh + h * a2xh), yh + dt * (vyh + h * a2yh),
+                    vxh + dt * a3xh, vyh + dt * a3yh,
+                    xr + dt * (vxr + h * a2xr), yr + dt * (vyr + h * a2yr),
+                    vxr + dt * a3xr, vyr + dt * a3yr)
+            fx, fy, fz, q_sum = _contacts(p, lanes, n_pad, n_balls, work, f1, body, cc, sc,
+                                          w_stage)
+            if dip_lane[m0 + 2] >= 0:
+                fx, fy, fz, q_sum = _defect_contact(
+                    p, lanes, n_balls, work, dip_lane[m0 + 2], dip_depth[m0 + 2],
+                    dip_rate[m0 + 2], dip_share[m0 + 2], f1, body, cc, sc, w_stage)
+            (a4xs, a4ys, a4zs, a4xh, a4yh, a4xr, a4yr, d4w, s4) = derivatives(
+                p, body, (nx0 + f1 * dnx, ny0 + f1 * dny), w_stage, csh, ssh,
+                fx, fy, fz, q_sum)
             # x += dt v + dt^2/6 (a1 + a2 + a3); v += dt/6 (a1 + 2 a2 + 2 a3 + a4).
             q = dt * sixth
             xs += dt * vxs + q * (a1xs + a2xs + a3xs)
@@ -654,14 +848,18 @@ def integrate(state, p, pocket, n_samples, substeps, rough, force, turns, out, a
             cs_step, ss_step = csh, ssh
         out[k, 2] = mean_x * inv_sub
         out[k, 3] = mean_y * inv_sub
-        n_impacts = _record_impacts(p, ball_angle, cos_offset, sin_offset, k, cage0, cage,
-                                    shaft0, shaft, spin0, spin, offset, phase, xs0, ys0, zs0,
-                                    impacts, n_impacts)
+        if defective:
+            n_impacts = _record_impacts(p, ball_angle, cos_offset, sin_offset, k, cage0, cage,
+                                        shaft0, shaft, spin0, spin, offset, phase, xs0, ys0,
+                                        zs0, impacts, n_impacts)
         # Balls that passed 12 o'clock start towards a new place in their pocket; ball 0 also
-        # turns there (where a ball defect lies across the track, and its spin phase).
+        # turns there (where a ball defect lies across the track, and its spin phase). Each
+        # ball's turns at the sample's start are those at the last one's end (`turns_at`).
         for i in range(z_balls):
-            nominal = i * (TWO_PI / z_balls)
-            if math.floor((cage + nominal) / TWO_PI) > math.floor((cage0 + nominal) / TWO_PI):
+            turned = math.floor((cage + nominal[i]) / TWO_PI)
+            passed = turned > turns_at[i]
+            turns_at[i] = turned
+            if passed:
                 pocket[0, i] = pocket[1, i]
                 pocket[1, i] = (2.0 * turns[used] - 1.0) * p[P_POCKET]
                 used += 1
@@ -677,6 +875,8 @@ def integrate(state, p, pocket, n_samples, substeps, rough, force, turns, out, a
         # physics depends on each angle only modulo 2 pi (inner defect: cage - shaft).
         if cage > 1e4:
             cage -= TWO_PI * math.floor(cage / TWO_PI)
+            for i in range(z_balls):
+                turns_at[i] = math.floor((cage + nominal[i]) / TWO_PI)
         if shaft > 1e4:
             shaft -= TWO_PI * math.floor(shaft / TWO_PI)
         if spin > 1e4:
@@ -689,6 +889,23 @@ def integrate(state, p, pocket, n_samples, substeps, rough, force, turns, out, a
     state[STATE_SPIN], state[STATE_SHAFT] = spin, shaft
     state[STATE_OFFSET], state[STATE_PHASE] = offset, phase
     return used, n_impacts
+
+
+@njit(cache=True, nogil=True, error_model='numpy')
+def sound(out, state, limit):
+    """Return whether a block may be handed on: ``state`` and ``out`` finite, |readings| < limit.
+
+    The readings are ``out[:, 0:2]``; ``limit`` is in their unit.
+    """
+    for v in state:
+        if not math.isfinite(v):
+            return False
+    for k in range(out.shape[0]):
+        for c in range(out.shape[1]):
+            v = out[k, c]
+            if not math.isfinite(v) or (c < 2 and abs(v) >= limit):
+                return False
+    return True
 
 
 def new_state() -> np.ndarray:

@@ -181,6 +181,7 @@ class BearingSimulator:
         # ball passes 12 o'clock (kernel); where it was last and where it goes next.
         self._pocket = np.zeros((2, g.ball_count))
         self._p = np.zeros(kernel.N_PARAMS)
+        self._p_tuple: tuple[float, ...] = ()     # self._p as the kernel takes it (_configure)
         self._state = kernel.new_state()
         self._sample = 0
         self._aa_sos = anti_aliasing_sos(self.sample_rate, self.substeps)
@@ -254,7 +255,7 @@ class BearingSimulator:
         first = self._sample
         impacts = np.sort(impacts) + first
         self._sample += n
-        reading = out[:, 0:2] + self._excitation.sensor_noise(n)
+        reading = self._excitation.add_sensor_noise(out[:, 0:2])
         return StepResult(reading, out[:, 2:4].copy(),
                           aux[:, kernel.AUX_FX:kernel.AUX_FY + 1].copy(),
                           aux[:, kernel.AUX_W_CAGE].copy(), aux[:, kernel.AUX_LOADED].copy(),
@@ -322,10 +323,9 @@ class BearingSimulator:
                          / (2.0 * math.pi) * 1.01) + 2
         turns = self._excitation.turns(cage_turns * (self.geometry.ball_count + 2))
         impacts = np.empty(2 * n + 2 * self.geometry.ball_count + 4)
-        used, found = kernel.integrate(self._state, tuple(self._p.tolist()), self._pocket, n,
-                                       self.substeps,
-                                       rough, force, turns, out, aux, impacts, self._aa_sos,
-                                       self._aa_state)
+        used, found = kernel.integrate(self._state, self._p_tuple, self._pocket, n,
+                                       self.substeps, rough, force, turns, out, aux, impacts,
+                                       self._aa_sos, self._aa_state)
         self._excitation.consume_turns(used)
         return out, aux, impacts[:found]
 
@@ -405,6 +405,7 @@ class BearingSimulator:
         v[kernel.P_DEFECT_RADIUS] = 0.5 * p['defect.width']
         v[kernel.P_BALL_WANDER] = 1.0 if p['defect.ball_axis_wander'] else 0.0
         v[kernel.P_POCKET] = 0.5 * p['bearing.cage_pocket_clearance'] / (0.5 * g.pitch_diameter)
+        self._p_tuple = tuple(v.tolist())
         if shape.kind == defect_mod.BALL and (self.defect is None
                                               or self.defect.kind != defect_mod.BALL):
             # A new ball defect starts in the middle of the track (it turns at the next pass
@@ -587,8 +588,7 @@ def changed_parameters(p: Mapping[str, Any]) -> str:
 
 def _sound(out: np.ndarray, state: np.ndarray) -> bool:
     """Whether an integrated block and the state after it are finite and physically bounded."""
-    return (bool(np.all(np.isfinite(state))) and bool(np.all(np.isfinite(out)))
-            and (out.size == 0 or float(np.max(np.abs(out[:, 0:2]))) < DIVERGED_ACCEL))
+    return kernel.sound(out, state, DIVERGED_ACCEL)
 
 
 @dataclass(frozen=True)
