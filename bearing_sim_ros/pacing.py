@@ -57,9 +57,9 @@ class StreamPacer:
         """Wall seconds one batch lasts at the current time scale."""
         return self.batch_size / (self.sample_rate * self.time_scale)
 
-    def start(self) -> None:
-        """Take the pacing origin: sample 0 is due now."""
-        self.origin = self.clock()
+    def start(self, delay_s: float = 0.0) -> None:
+        """Take the pacing origin: sample 0 is due ``delay_s`` from now."""
+        self.origin = self.clock() + delay_s
 
     def deadline(self, samples_produced: int) -> float:
         """Wall time (``clock``) at which the batch after ``samples_produced`` samples is due."""
@@ -97,7 +97,7 @@ class StreamPacer:
         if self.origin is None:
             return 0
         elapsed = (self.clock() - self.origin) * self.sample_rate * self.time_scale
-        return int(elapsed) // self.batch_size * self.batch_size
+        return max(0, int(elapsed) // self.batch_size * self.batch_size)
 
 
 class PacedStream(Protocol):

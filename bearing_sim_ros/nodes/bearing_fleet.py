@@ -93,8 +93,11 @@ def run_paced(threads: int):
                     loop.run()
                 except BaseException as err:   # noqa: BLE001 - reported by the main thread
                     failure.append(err)
-            for node in nodes:
-                node.start_pacing()             # type: ignore[attr-defined]
+            # Bearings due all at once would make one burst per batch period, the last of
+            # them late by the whole burst: spread their origins over one period instead.
+            period = min(n.pacer.batch_seconds for n in nodes)     # type: ignore[attr-defined]
+            for i, node in enumerate(nodes):
+                node.start_pacing(i * period / len(nodes))  # type: ignore[attr-defined]
             thread = threading.Thread(target=pace, name='fleet_pacer', daemon=True)
             thread.start()
             try:

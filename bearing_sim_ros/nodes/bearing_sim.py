@@ -184,15 +184,16 @@ class BearingSimNode(Node):
         self.pacer.rebase(self.sim.samples_produced, scale)
         self.time_scale = scale
 
-    def start_pacing(self) -> None:
-        """Take sample 0's stamp and the pacing origin together.
+    def start_pacing(self, delay_s: float = 0.0) -> None:
+        """Take sample 0's stamp and the pacing origin together, ``delay_s`` from now.
 
         Stamps are then the ROS time at which each sample is due (start-up work between
         ``__init__`` and here, tens to hundreds of ms on a busy host, would otherwise put
-        every stamp that much early).
+        every stamp that much early). ``bearing_fleet`` spreads its bearings' origins over a
+        batch period with ``delay_s``, so their batches fall due one after another.
         """
-        self._start_stamp_ns = self.get_clock().now().nanoseconds
-        self.pacer.start()
+        self._start_stamp_ns = self.get_clock().now().nanoseconds + round(delay_s * 1e9)
+        self.pacer.start(delay_s)
 
     def next_deadline(self) -> float | None:
         """``time.monotonic`` at which the next batch is due; None once the stream stopped."""
