@@ -17,9 +17,14 @@ import sys
 
 from bearing_sim_ros.dsp import config as dsp_config
 from bearing_sim_ros.fleet import FleetFileError, bearings_of
-from bearing_sim_ros.nodes.bearing_fleet import make_in_namespaces
 from bearing_sim_ros.nodes.envelope_analyzer import EnvelopeAnalyzer
-from bearing_sim_ros.nodes.runtime import events_executor, exit_if_help, params_files, spin_nodes
+from bearing_sim_ros.nodes.runtime import (
+    events_executor,
+    exit_if_help,
+    make_in_namespaces,
+    params_files,
+    spin_nodes,
+)
 
 
 def analyzer_namespaces(files: list[str]) -> tuple[list[str], bool]:

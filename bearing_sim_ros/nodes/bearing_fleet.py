@@ -30,10 +30,10 @@ from rclpy.node import Node
 from bearing_sim_ros.fleet import FleetFileError, bearings_of
 from bearing_sim_ros.model.params import SPECS
 from bearing_sim_ros.nodes.bearing_sim import BearingSimNode, read_only
-from bearing_sim_ros.nodes.descriptors import NodeParameterError
 from bearing_sim_ros.nodes.runtime import (
     events_executor,
     exit_if_help,
+    make_in_namespaces,
     params_files,
     spin_nodes,
     split_arguments,
@@ -62,23 +62,6 @@ def parse_own_arguments(argv: Sequence[str]) -> argparse.Namespace:
         parser.exit(2, f'bearing_fleet: error: --threads {options.threads} is out of range '
                        '[0, 256] (0 = the usable cores)\n')
     return options
-
-
-def make_in_namespaces(namespaces: Sequence[str], node_class=BearingSimNode,
-                  **kwargs) -> list[Node]:
-    """Create one node per namespace; a refused parameter names the bearing it belongs to."""
-    nodes: list[Node] = []
-    try:
-        for namespace in namespaces:
-            try:
-                nodes.append(node_class(namespace=namespace, **kwargs))
-            except NodeParameterError as err:
-                raise NodeParameterError(f'{namespace}/{err}') from None
-    except BaseException:
-        for node in nodes:
-            node.destroy_node()
-        raise
-    return nodes
 
 
 def run_paced(threads: int):
@@ -133,8 +116,8 @@ def main(args=None) -> None:
               f'({overruns} overruns)', file=sys.stderr)
 
     # rcl reads only what follows --ros-args, so --threads can stay in the list.
-    sys.exit(spin_nodes(lambda: make_in_namespaces(namespaces, paced=False), args=argv,
-                        on_stop=report, run=run_paced(threads), name='bearing_fleet',
+    sys.exit(spin_nodes(lambda: make_in_namespaces(namespaces, BearingSimNode, paced=False),
+                        args=argv, on_stop=report, run=run_paced(threads), name='bearing_fleet',
                         executor_factory=events_executor))
 
 

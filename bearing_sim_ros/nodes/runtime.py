@@ -241,6 +241,27 @@ def events_executor() -> SingleThreadedExecutor:
     return cast(SingleThreadedExecutor, EventsExecutor())
 
 
+def make_in_namespaces(namespaces: Sequence[str], node_class: Callable[..., Node],
+                       **kwargs) -> list[Node]:
+    """Create ``node_class(namespace=ns, **kwargs)`` for each namespace (the fleets).
+
+    A refused parameter names the node it belongs to (``/plant/a/bearing_sim: invalid
+    parameter ...``); the nodes made before it are destroyed.
+    """
+    nodes: list[Node] = []
+    try:
+        for namespace in namespaces:
+            try:
+                nodes.append(node_class(namespace=namespace, **kwargs))
+            except NodeParameterError as err:
+                raise NodeParameterError(f'{namespace}/{err}') from None
+    except BaseException:
+        for node in nodes:
+            node.destroy_node()
+        raise
+    return nodes
+
+
 def spin_nodes(make_nodes: Callable[[], Sequence[Node]], args=None,
                on_stop: Callable[[Sequence[Node], SingleThreadedExecutor], int | None] | None
                = None, duration: float | None = None, run: Run | None = None,
