@@ -90,8 +90,14 @@ def fleet_namespaces(path: str, node_name: str) -> list[str]:
     return found
 
 
-def bearings_of(paths: Iterable[str], node_name: str = 'bearing_sim') -> list[str]:
-    """Return the namespaces ``node_name`` entries give in all ``paths`` (one line if none)."""
+def bearings_of(paths: Iterable[str], node_name: str = 'bearing_sim',
+                required: bool = True) -> list[str]:
+    """Return the namespaces ``node_name`` entries give in all ``paths``.
+
+    With ``required`` a file set without such an entry is refused (one line); without it the
+    list is then empty. No file at all, an unreadable one or a namespace listed twice is
+    refused either way.
+    """
     paths = list(paths)
     if not paths:
         raise FleetFileError('no fleet file: pass one with --ros-args --params-file FLEET.yaml '
@@ -102,7 +108,7 @@ def bearings_of(paths: Iterable[str], node_name: str = 'bearing_sim') -> list[st
             if namespace in found:
                 raise FleetFileError(f'{path}: {namespace}/{node_name} is listed twice')
             found.append(namespace)
-    if not found:
+    if not found and required:
         raise FleetFileError(f'{", ".join(paths)}: no "/<namespace>/{node_name}" entry, so no '
                              'bearing to run')
     return found

@@ -255,3 +255,21 @@ def test_bad_threads_argument_is_one_line(processes, tmp_path):
                                    '-3'], name='threads')
     assert proc.wait(timeout=60) == 2
     assert '--threads -3 is out of range [0, 256]' in processes.log_of(proc)
+
+
+def test_analyzer_fleet_takes_its_own_entries_else_the_bearings(tmp_path):
+    from bearing_sim_ros.nodes.analyzer_fleet import analyzer_namespaces
+
+    bearings = write(tmp_path, '/a/bearing_sim:\n  ros__parameters: {}\n'
+                               '/b/bearing_sim:\n  ros__parameters: {}\n')
+    assert analyzer_namespaces([bearings]) == (['/a', '/b'], False)
+    own = write(tmp_path, '/a/bearing_sim:\n  ros__parameters: {}\n'
+                          '/a/envelope_analyzer:\n  ros__parameters: {window_s: 2.0}\n',
+                'own.yaml')
+    assert analyzer_namespaces([own]) == (['/a'], True)
+    # A mistake in the analyzers' own entries is not hidden behind the bearings' list.
+    twice = write(tmp_path, '/a/bearing_sim:\n  ros__parameters: {}\n'
+                            '/a/envelope_analyzer:\n  ros__parameters: {}\n'
+                            'a:\n  envelope_analyzer:\n    ros__parameters: {}\n', 'twice.yaml')
+    with pytest.raises(FleetFileError, match='/a/envelope_analyzer is listed twice'):
+        analyzer_namespaces([twice])

@@ -29,10 +29,8 @@ from bearing_sim_ros.nodes.runtime import (
 
 def analyzer_namespaces(files: list[str]) -> tuple[list[str], bool]:
     """Namespaces of the analyzers: their own entries, else the bearings' (then False)."""
-    try:
-        return bearings_of(files, 'envelope_analyzer'), True
-    except FleetFileError:
-        return bearings_of(files, 'bearing_sim'), False
+    own = bearings_of(files, 'envelope_analyzer', required=False)
+    return (own, True) if own else (bearings_of(files, 'bearing_sim'), False)
 
 
 def main(args=None) -> None:
