@@ -62,10 +62,12 @@ class StreamPacer:
         self.origin = self.clock() + delay_s
 
     def deadline(self, samples_produced: int) -> float:
-        """Wall time (``clock``) at which the batch after ``samples_produced`` samples is due."""
+        """Wall time (``clock``) at which the batch after ``samples_produced`` samples is due.
+
+        Call :meth:`start` first: whoever starts the stream takes its first stamp with it.
+        """
         if self.origin is None:
-            self.start()
-        assert self.origin is not None
+            raise RuntimeError('StreamPacer.deadline before start()')
         end = samples_produced + self.batch_size
         return self.origin + end / (self.sample_rate * self.time_scale)
 
