@@ -596,24 +596,21 @@ def _positive(text: str) -> float:
     return value
 
 
-def _workers(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f'{text!r} is not a whole number') from None
-    if not 1 <= value <= 1024:
-        raise argparse.ArgumentTypeError(f'{text} is out of range: [1, 1024] worker processes')
-    return value
+def _whole_number(low: int, high: int, unit: str, of: str = ''):
+    """Return an argparse type: a whole number in [low, high] (``of``: ' of Hz' after 'number')."""
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f'{text!r} is not a whole number{of}') from None
+        if not low <= value <= high:
+            raise argparse.ArgumentTypeError(f'{text} is out of range: [{low}, {high}] {unit}')
+        return value
+    return parse
 
 
-def _rate(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f'{text!r} is not a whole number of Hz') from None
-    if not 1000 <= value <= 200000:
-        raise argparse.ArgumentTypeError(f'{text} is out of range: [1000, 200000] Hz')
-    return value
+_workers = _whole_number(1, 1024, 'worker processes')
+_rate = _whole_number(1000, 200000, 'Hz', of=' of Hz')
 
 
 def _add_analyzer_arguments(parser: argparse.ArgumentParser) -> None:
