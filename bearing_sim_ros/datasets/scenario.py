@@ -15,13 +15,13 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-import hashlib
 import os
 from pathlib import Path
 import shutil
 import tempfile
 from typing import Any
 
+from bearing_sim_ros.datasets.cwru import sha256_of
 from bearing_sim_ros.interface.messages import TRUTH_TOPIC
 
 DATASET_START_NS = 1_767_225_600 * 10**9
@@ -65,13 +65,7 @@ class ScenarioTask:
 
 def file_digest(path: str | Path) -> tuple[int, str]:
     """Return the size in bytes and the SHA-256 (hex) of a file."""
-    h = hashlib.sha256()
-    size = 0
-    with open(path, 'rb') as fh:
-        while chunk := fh.read(1 << 20):
-            h.update(chunk)
-            size += len(chunk)
-    return size, h.hexdigest()
+    return os.path.getsize(path), sha256_of(Path(path))
 
 
 def bag_files(bag: str | Path) -> dict[str, tuple[int, str]]:
