@@ -200,8 +200,13 @@ def test_fleet_bearings_stream_alarm_and_take_live_changes_independently(
     def level(ns, mode):
         return modes.get(f'/fleet/{ns}/envelope_analyzer: {mode}')
 
+    # Every bearing's stream status and the healthy bearing's four modes must have been seen
+    # too (each node's /diagnostics publisher is discovered on its own; statuses come at 1 Hz).
     ok = ros.spin_until(lambda: level('outer', 'outer race') == DiagnosticStatus.ERROR
-                        and level('inner', 'inner race') == DiagnosticStatus.ERROR,
+                        and level('inner', 'inner race') == DiagnosticStatus.ERROR
+                        and all(f'/fleet/{ns}/bearing_sim: stream' in stream for ns in names)
+                        and all(level('healthy', m) is not None
+                                for m in ('outer race', 'inner race', 'ball', 'cage')),
                         timeout=90.0)
     assert ok, (modes, processes.log_of(fleet)[-2000:], processes.log_of(analyzers)[-2000:])
     # Each bearing is its own: its defect, its speed, its stream status; nothing crosses over.
