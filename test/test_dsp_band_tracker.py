@@ -93,6 +93,63 @@ def test_a_weak_change_is_followed_within_the_maximum_age():
             assert tracker.windows - tracker.held.selected_at < limit
 
 
+def test_the_age_rule_runs_on_the_stream_clock():
+    """Held at most BAND_MAX_AGE_S, re-selected when a window ends in a new period of stamps."""
+    tracker = BandTracker()
+    band = BandChoice(2520.0, 5040.0, 1.0, 2.0)
+    period = tracker.age_period_ns(HOP_S)
+    assert period == round(BAND_MAX_AGE_S * 1e9)
+    end = 7 * period - 1                            # selected just before a boundary
+    assert tracker.stale(SHAFT, 0.5, 0.02, HOP_S, end) == 'none held'
+    tracker.hold(band, (2520, 5041), SHAFT, 0.5, 5040, 'none held')
+    assert tracker.stale(SHAFT, 0.5, 0.02, HOP_S, end + int(HOP_S * 1e9)) == 'age'
+    tracker.hold(band, (2520, 5041), SHAFT, 0.5, 5040, 'age')
+    for k in range(2, 5):                           # the rest of that period: held
+        assert tracker.stale(SHAFT, 0.5, 0.02, HOP_S, end + k * int(HOP_S * 1e9)) is None
+    assert tracker.stale(SHAFT, 0.5, 0.02, HOP_S, end + 5 * int(HOP_S * 1e9)) == 'age'
+
+
+def test_analyzers_started_at_different_times_agree_after_one_period():
+    """Two analyzers of one stream, started at different windows, agree after one age period.
+
+    Live, and replayed from one of its windows on: the same bands from the first window that
+    ends in a new age period, the same lines once the later one's envelope average is full too
+    (its ``ball.average_s`` of windows).
+    """
+    x = _two_resonances(1.0, seconds=6.0)           # the band changes 6 s in
+    batch = FS // 10
+    t0 = 1_797_000_000_123_456_789                 # an arbitrary stamp phase
+    early, late = StreamingAnalyzer(), StreamingAnalyzer()
+    windows: dict[str, dict[int, object]] = {'early': {}, 'late': {}}
+    late_from = 25 * batch                          # starts at one of its windows, 2.5 s in
+    for i in range(0, x.size, batch):
+        stamp = t0 + i * 1_000_000_000 // FS
+        for w in early.push(x[i:i + batch], stamp, FS, SHAFT).windows:
+            windows['early'][w.end_ns] = w
+        if i >= late_from:
+            for w in late.push(x[i:i + batch], stamp, FS, SHAFT).windows:
+                windows['late'][w.end_ns] = w
+    period = late.band_tracker.age_period_ns(HOP_S)
+    common = sorted(windows['late'])
+    synced = [e for e in common if e // period != common[0] // period]
+    assert synced[0] - common[0] <= period and len(synced) >= 12
+    averaged = late.ball_average.segments
+    for k, end in enumerate(common):
+        a, b = windows['early'][end], windows['late'][end]
+        if end in synced:
+            assert (a.band.low_hz, a.band.high_hz) == (b.band.low_hz, b.band.high_hz), end
+            np.testing.assert_array_equal(a.amplitude, b.amplitude)
+        if end in synced and k >= averaged - 1:
+            for mode in ('outer', 'inner', 'ball', 'cage'):
+                da, db = a.detections[mode], b.detections[mode]
+                # the average is a running sum: the two differ in its rounding only
+                assert da.level == db.level and da.peak_hz == db.peak_hz, (end, mode)
+                assert da.detected_harmonics == db.detected_harmonics, (end, mode)
+                assert da.snr_db == pytest.approx(db.snr_db, rel=1e-9, abs=1e-9), (end, mode)
+    assert [w.levels for w in windows['early'].values()][-1] == \
+        [w.levels for w in windows['late'].values()][-1]
+
+
 def test_selection_every_window_is_the_stateless_analysis():
     """BandTracker(1) re-selects every window: each band is what analyze_block chooses alone."""
     x = _two_resonances(1.0, seconds=3.0)

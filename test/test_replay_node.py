@@ -248,12 +248,16 @@ def test_replay_into_the_analyzer_gives_the_same_analysis_as_live(ros, processes
 
     B is started at the beginning of one of A's windows, so both analyze the same samples:
     every window B analyzes has A's measurements, and the alarms end in the same state. The
-    ball and cage modes read the envelope average of the last ``ball.average_s`` (9 windows),
-    which B builds from its own start: they agree from B's 9th window on.
+    kurtogram band is held for at most a period of ``BAND_MAX_AGE_S`` of stream time
+    (``dsp.band_tracker``): the race modes agree from B's first window that ends in a new
+    period (at most 4 windows in). The ball and cage modes read the envelope average of the
+    last ``ball.average_s`` (9 windows), which B builds from its own start: they agree from
+    B's 9th window on.
     """
     from diagnostic_msgs.msg import DiagnosticStatus
     from rosbags.highlevel import AnyReader
 
+    from bearing_sim_ros.dsp.band_tracker import BandTracker
     from bearing_sim_ros.dsp.config import AnalyzerConfig
     from bearing_sim_ros.dsp.streaming import StreamingAnalyzer
     out = tmp_path / 'live'
@@ -298,9 +302,13 @@ def test_replay_into_the_analyzer_gives_the_same_analysis_as_live(ros, processes
     common = sorted(set(replayed.windows) & set(live.windows))
     assert len(common) >= averaged + 6 and common[0] == start + 1_000_000_000
     keys = {'overall level': ('velocity_rms_mm_s', 'zone', 'kurtosis', 'crest_factor')}
+    period = BandTracker().age_period_ns(AnalyzerConfig().hop_s)
+    synced = [stamp // period != common[0] // period for stamp in common]
+    assert synced[4]
     for k, stamp in enumerate(common):
         for mode, (_, values) in live.windows[stamp].items():
-            if mode == 'input' or (mode in ('ball', 'cage') and k < averaged - 1):
+            if mode == 'input' or (mode in ('ball', 'cage') and k < averaged - 1) or (
+                    mode in ('outer race', 'inner race') and not synced[k]):
                 continue
             other = replayed.windows[stamp][mode][1]
             for key in keys.get(mode, ('expected_hz', 'peak_hz', 'snr_db', 'harmonics',

@@ -28,10 +28,16 @@ one of the following says that the signal, or what the band must show, may have 
    impulsive content (a fault appearing, growing, a load change), not scatter. A fault that
    appears in another band raises the whole band's kurtosis by about its own kurtosis times
    (its band's share of the whole band)^2.
-4. **Age**: the band was chosen :data:`BAND_MAX_AGE_S` of signal ago. Weak impulsiveness
-   in another band (a fault too weak to move the whole band's kurtosis by six sigma) is thus
-   still followed within that time; it bounds how much later than with a selection every
-   window such a fault's race alarm can come.
+4. **Age**: the window ends in a later period of :data:`BAND_MAX_AGE_S` of *stream time*
+   (the window's end stamp, counted from the Unix epoch) than the window that selected the
+   band. The band is thus never held longer than that (weak impulsiveness in another band, a
+   fault too weak to move the whole band's kurtosis by six sigma, is still followed within
+   that time: it bounds how much later than with a selection every window such a fault's race
+   alarm can come). Why periods of the stamps rather than windows since selection: the schedule
+   is then a property of the stream, not of when the analyzer started, so two analyzers of the
+   same stream (live and replayed, or one restarted) select in the same windows, and give the
+   same analysis, from the first period boundary they both see on. Without stamps (an offline
+   call with no time axis) the age counts windows since selection.
 
 The tracker holds per-stream state only (never share one between streams).
 """
@@ -89,6 +95,8 @@ class HeldBand:
         Bins of the whole band.
     selected_at : int
         Window count of the tracker at selection.
+    selected_end_ns : int or None
+        End stamp of the selecting window, ns (None: no time axis).
     """
 
     band: BandChoice
@@ -97,6 +105,7 @@ class HeldBand:
     full_kurtosis: float
     full_bins: int
     selected_at: int
+    selected_end_ns: int | None = None
 
 
 class BandTracker:
@@ -125,6 +134,7 @@ class BandTracker:
         self.selections = 0
         self.windows = 0
         self.reasons: dict[str, int] = {}
+        self._end_ns: int | None = None     # end stamp of the window being analyzed
 
     def reset(self) -> None:
         """Forget the held band (stream event, new configuration)."""
@@ -136,23 +146,38 @@ class BandTracker:
             return max(1, int(self.max_age_windows))
         return max(1, int(math.floor(BAND_MAX_AGE_S / hop_s + 1e-9)))
 
-    def stale(self, shaft_hz: float, full_kurtosis: float, tolerance: float, hop_s: float
-              ) -> str | None:
+    def age_period_ns(self, hop_s: float) -> int:
+        """Length of the stream-time periods of rule 4 at this hop, ns."""
+        return max(1, round(self.age_limit(hop_s) * hop_s * 1e9))
+
+    def stale(self, shaft_hz: float, full_kurtosis: float, tolerance: float, hop_s: float,
+              end_ns: int | None = None) -> str | None:
         """Say why the held band must be selected again before this window, or None to keep it.
 
-        Rules 1, 2, 4 and the whole band's kurtosis of rule 3 (module doc).
+        Rules 1, 2, 4 and the whole band's kurtosis of rule 3 (module doc). ``end_ns`` is the
+        window's end stamp, ns (rule 4 in stream time); None counts windows instead.
         """
         self.windows += 1
+        self._end_ns = end_ns
         held = self.held
         if held is None:
             return 'none held'
-        if self.windows - held.selected_at >= self.age_limit(hop_s):
+        if self._aged(held, hop_s, end_ns):
             return 'age'
         if abs(shaft_hz - held.shaft_hz) > tolerance * held.shaft_hz:
             return 'speed'
         if kurtosis_changed(full_kurtosis, held.full_kurtosis, held.full_bins):
             return 'full-band kurtosis'
         return None
+
+    def _aged(self, held: HeldBand, hop_s: float, end_ns: int | None) -> bool:
+        limit = self.age_limit(hop_s)
+        if limit == 1:
+            return True
+        if end_ns is None or held.selected_end_ns is None:
+            return self.windows - held.selected_at >= limit
+        period = self.age_period_ns(hop_s)
+        return end_ns // period != held.selected_end_ns // period
 
     def band_stale(self, band_kurtosis: float) -> str | None:
         """Say why the held band must be selected again given its kurtosis now, or None.
@@ -169,6 +194,6 @@ class BandTracker:
              full_kurtosis: float, full_bins: int, reason: str) -> None:
         """Keep ``band``, selected in this window for ``reason``."""
         self.held = HeldBand(band, bins, float(shaft_hz), full_kurtosis, full_bins,
-                             self.windows)
+                             self.windows, self._end_ns)
         self.selections += 1
         self.reasons[reason] = self.reasons.get(reason, 0) + 1

@@ -201,7 +201,8 @@ def ses_kurtosis(freqs: np.ndarray, amp: np.ndarray, fmax_hz: float) -> float:
 def analyze_block(x: np.ndarray, sample_rate: float, config: AnalyzerConfig,
                   shaft_hz: float | None, average: EnvelopeAverage | None = None,
                   alarm_levels: dict[str, int] | None = None,
-                  band_tracker: BandTracker | None = None) -> BlockAnalysis:
+                  band_tracker: BandTracker | None = None,
+                  end_ns: int | None = None) -> BlockAnalysis:
     """Select the band, demodulate and look for every fault mode in one block.
 
     Parameters
@@ -223,6 +224,9 @@ def analyze_block(x: np.ndarray, sample_rate: float, config: AnalyzerConfig,
     band_tracker : BandTracker, optional
         The stream's held kurtogram band (:mod:`.band_tracker`): the band is selected again
         only when the tracker says so. Without one it is selected in every block.
+    end_ns : int, optional
+        The block's end stamp, ns: the tracker's age rule runs in stream time (without it, in
+        blocks since selection).
 
     Returns
     -------
@@ -235,13 +239,14 @@ def analyze_block(x: np.ndarray, sample_rate: float, config: AnalyzerConfig,
     """
     x = np.asarray(x, dtype=float)
     return analyze_spectrum(sfft.rfft(x - x.mean()), x.size, sample_rate, config, shaft_hz,
-                            average, alarm_levels, band_tracker)
+                            average, alarm_levels, band_tracker, end_ns)
 
 
 def analyze_spectrum(raw: np.ndarray, n: int, sample_rate: float, config: AnalyzerConfig,
                      shaft_hz: float | None, average: EnvelopeAverage | None = None,
                      alarm_levels: dict[str, int] | None = None,
-                     band_tracker: BandTracker | None = None) -> BlockAnalysis:
+                     band_tracker: BandTracker | None = None,
+                     end_ns: int | None = None) -> BlockAnalysis:
     """:func:`analyze_block` of the block of ``n`` samples whose ``rfft(x - mean(x))`` is ``raw``.
 
     The pre-whitening is computed once and shared by the race path and the ball mode.
@@ -269,7 +274,7 @@ def analyze_spectrum(raw: np.ndarray, n: int, sample_rate: float, config: Analyz
         band = BandChoice(0.0, top, spectral_kurtosis_of_band(spectrum, i0, i1), 0.0)
     else:
         band, freqs, amp = _kurtogram_band(spectrum, n, sample_rate, config, lines, shaft_hz,
-                                           full, band_tracker)
+                                           full, band_tracker, end_ns)
         return _detected(white, n, sample_rate, config, band, freqs, amp, lines, full,
                          average, alarm_levels)
     freqs, amp, _ = _ses(spectrum, n, sample_rate, band, full)
@@ -279,8 +284,8 @@ def analyze_spectrum(raw: np.ndarray, n: int, sample_rate: float, config: Analyz
 
 def _kurtogram_band(spectrum: np.ndarray, n: int, sample_rate: float, config: AnalyzerConfig,
                     lines: dict[str, FaultLine], shaft_hz: float | None,
-                    full: _FullBand | None, tracker: BandTracker | None
-                    ) -> tuple[BandChoice, np.ndarray, np.ndarray]:
+                    full: _FullBand | None, tracker: BandTracker | None,
+                    end_ns: int | None) -> tuple[BandChoice, np.ndarray, np.ndarray]:
     """Return the kurtogram band (held by ``tracker`` while the signal stays the same), its SES."""
     reason = None
     if tracker is not None:
@@ -288,7 +293,7 @@ def _kurtogram_band(spectrum: np.ndarray, n: int, sample_rate: float, config: An
             tracker.reset()                  # no speed: nothing to hold the band for
         else:
             reason = tracker.stale(shaft_hz, full.kurtosis, config.detector.tolerance,
-                                   config.hop_s)
+                                   config.hop_s, end_ns)
             held = tracker.held
             if reason is None and held is not None:
                 freqs, amp, env2 = _ses(spectrum, n, sample_rate, held.band, full)
@@ -688,7 +693,7 @@ class StreamingAnalyzer:
             if problem is not None:
                 shaft_hz = None
         res = analyze_spectrum(raw, block.size, sample_rate, cfg, shaft_hz, self._ball_average,
-                               self.levels, self.band_tracker)
+                               self.levels, self.band_tracker, end)
         keep = res.freqs_hz <= cfg.spectrum_max_hz
         changed = []
         trusted = bool(res.detections)
