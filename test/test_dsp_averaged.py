@@ -83,7 +83,7 @@ def test_healthy_average_stays_below_threshold_at_the_stated_probability():
     assert hits / trials <= false_alarm
 
 
-@pytest.mark.parametrize('mode, amplitude, seed', [('outer', 0.8, 0), ('inner', 0.6, 1)])
+@pytest.mark.parametrize('mode, amplitude, seed', [('outer', 0.7, 0), ('inner', 0.6, 1)])
 def test_weak_race_line_found_only_on_the_average(mode, amplitude, seed):
     """A race fault too weak for the 1 s window: the 5 s average raises its mode, no other."""
     x = fault_signal(mode, FS, 10.0, SHAFT, impulse_amplitude=amplitude, noise_std=0.5,
