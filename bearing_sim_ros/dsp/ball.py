@@ -48,12 +48,13 @@ Trans. Audio Electroacoust. 15 (1967) 70-73.
 from __future__ import annotations
 
 from dataclasses import dataclass
+import itertools
 import math
 
 import numpy as np
 from scipy import fft as sfft
 
-from .detection import ERROR, OK, WARN, HarmonicPeak, ModeDetection, median
+from .detection import ERROR, OK, WARN, HarmonicPeak, ModeDetection, median_of_list
 from .envelope import band_analytic_signal, hann_weighted, squared_magnitude
 from .frequencies import FaultLine
 
@@ -271,21 +272,26 @@ def band_energy(freqs: np.ndarray, power: np.ndarray, low_hz: float, high_hz: fl
     if i1 < i0:
         return BandEnergy(low_hz, high_hz, 0.0, float('nan'), float('nan'), float('nan'))
     width = i1 - i0 + 1
-    energy = float(power[i0:i1 + 1].sum())
-    peak = float(freqs[i0 + int(np.argmax(power[i0:i1 + 1]))])
+    band = power[i0:i1 + 1]
+    energy = float(band.sum())
+    peak = float(freqs[i0 + int(np.argmax(band))])
     half = max(int(round(floor_halfwidth_hz / df)), FLOOR_BAND_FACTOR * width)
     centre = 0.5 * (i0 + i1)
-    starts = np.arange(max(1, int(centre - half)), min(power.size - width, int(centre + half)
-                                                       - width + 1) + 1)
-    clear = ((starts + width - 1 < i0 - MAIN_LOBE_BINS) | (starts > i1 + MAIN_LOBE_BINS))
-    starts = starts[clear]
-    if starts.size < 3:
+    first = max(1, int(centre - half))
+    last = min(power.size - width, int(centre + half) - width + 1)
+    # Reference bands start in [first, last] and end more than MAIN_LOBE_BINS before the band
+    # or start more than MAIN_LOBE_BINS after it: two runs of starts. A few dozen numbers, as
+    # Python floats (the same doubles, cheaper than numpy calls on arrays this short).
+    starts = [*range(first, min(last, i0 - MAIN_LOBE_BINS - width) + 1),
+              *range(max(first, i1 + MAIN_LOBE_BINS + 1), last + 1)]
+    if len(starts) < 3:
         return BandEnergy(low_hz, high_hz, energy, float('nan'), float('nan'), peak)
     # Sums of the reference bands from a running sum over the neighbourhood only (not the
     # whole spectrum: fewer operations, and differences of smaller partial sums round less).
-    first = int(starts[0])
-    cums = np.concatenate([[0.0], np.cumsum(power[first:int(starts[-1]) + width])])
-    floor = median(cums[starts - first + width] - cums[starts - first])
+    # The running sum adds in order, as numpy.cumsum does.
+    base = starts[0]
+    cums = [0.0, *itertools.accumulate(power[base:starts[-1] + width].tolist())]
+    floor = median_of_list([cums[s - base + width] - cums[s - base] for s in starts])
     snr = 10.0 * math.log10(max(energy, 1e-300) / floor) if floor > 0 else float('nan')
     return BandEnergy(i0 * df, i1 * df, energy, floor, snr, peak)
 

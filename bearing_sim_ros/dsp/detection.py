@@ -159,22 +159,19 @@ class ModeDetection:
 def _floor(freqs: np.ndarray, amp: np.ndarray, centre: float, exclude: float,
            halfwidth: float) -> float:
     """Median amplitude over ``centre +- halfwidth`` outside ``centre +- exclude`` (DC out)."""
-    df = freqs[1] - freqs[0]
+    f_start = float(freqs[0])
+    df = float(freqs[1]) - f_start
     reach = max(halfwidth, exclude + 3 * df)
     # Only bins within ``reach`` of the centre can pass; the selection is made on those (one
     # spare bin each side, so rounding of the index cannot drop a bin the full mask keeps).
-    i0 = max(0, int(math.floor((centre - reach - freqs[0]) / df)) - 1)
-    i1 = min(freqs.size, int(math.ceil((centre + reach - freqs[0]) / df)) + 2)
-    # A few dozen bins: plain Python floats (the same doubles, the same comparisons).
+    i0 = max(0, int(math.floor((centre - reach - f_start) / df)) - 1)
+    i1 = min(freqs.size, int(math.ceil((centre + reach - f_start) / df)) + 2)
+    # A few dozen bins: plain Python floats (the same doubles, the same comparisons; numpy
+    # scalars in the comparisons would cost more than the whole selection).
     low = 1.5 * df
-    vals = sorted(a for f, a in zip(freqs[i0:i1].tolist(), amp[i0:i1].tolist(), strict=True)
-                  if exclude < abs(f - centre) <= reach and f > low)
-    if len(vals) < 3:
-        return float('nan')
-    h = len(vals) // 2
-    if any(math.isnan(v) for v in vals):
-        return float('nan')
-    return vals[h] if len(vals) % 2 else (vals[h - 1] + vals[h]) / 2.0
+    vals = [a for f, a in zip(freqs[i0:i1].tolist(), amp[i0:i1].tolist(), strict=True)
+            if exclude < abs(f - centre) <= reach and f > low]
+    return median_of_list(vals) if len(vals) >= 3 else float('nan')
 
 
 def median(vals: np.ndarray) -> float:
@@ -188,6 +185,19 @@ def median(vals: np.ndarray) -> float:
     if s.size == 0 or math.isnan(s[-1]):
         return float('nan')
     return float(s[h]) if s.size % 2 else float((s[h - 1] + s[h]) / 2.0)
+
+
+def median_of_list(vals: list[float]) -> float:
+    """:func:`median` of a list of Python floats, sorting it in place (the same value).
+
+    For the few dozen values of a floor, a list costs less than an array; NaN if the list is
+    empty or holds a NaN.
+    """
+    if not vals or (math.isnan(sum(vals)) and any(math.isnan(v) for v in vals)):
+        return float('nan')
+    vals.sort()
+    h = len(vals) // 2
+    return vals[h] if len(vals) % 2 else (vals[h - 1] + vals[h]) / 2.0
 
 
 def _snr_db(peak: float, floor: float) -> float:
@@ -255,14 +265,7 @@ def detect_mode(freqs: np.ndarray, amp: np.ndarray, line: FaultLine,
     span = max(f0 * cfg.tolerance, 0.5 * df)
     top = max(floors) if floors else 1
     grid = np.arange(f0 - span, f0 + span + 1e-12, 0.25 * df / top)
-    if floors:
-        score = np.zeros_like(grid)
-        for k, fl in floors.items():
-            if fl > 0 and math.isfinite(fl):
-                score += np.minimum(np.interp(k * grid, freqs, amp) / fl, 1e6)
-        f1 = float(grid[int(np.argmax(score))])
-    else:
-        f1 = f0
+    f1 = _harmonic_sum_peak(freqs, amp, grid, floors) if floors else f0
     peaks = []
     for k in orders:
         if k not in floors:
@@ -290,6 +293,27 @@ def detect_mode(freqs: np.ndarray, amp: np.ndarray, line: FaultLine,
     n_det, n_sb, hs, level = _decision(line.mode, peaks_t, sidebands_t, cfg)
     return ModeDetection(line.mode, f0, fpk, snr1, peaks_t, n_det, sb, level, hs, sidebands_t,
                          n_sb)
+
+
+def _harmonic_sum_peak(freqs: np.ndarray, amp: np.ndarray, grid: np.ndarray,
+                       floors: dict[int, float]) -> float:
+    """Candidate fundamental of ``grid`` (Hz) maximising ``sum_k min(A(k f) / floor_k, 1e6)``.
+
+    ``A`` is ``amp`` linearly interpolated; harmonics whose floor is not a positive number do
+    not take part. All harmonics are interpolated in one call (a ``(harmonics, grid)`` array)
+    and summed row after row in harmonic order: the same numbers as one harmonic at a time.
+    """
+    used = [(k, fl) for k, fl in floors.items() if fl > 0 and math.isfinite(fl)]
+    if not used:
+        return float(grid[0])          # an all-zero score: numpy.argmax picks the first point
+    orders = np.array([k for k, _ in used], dtype=float)
+    ratios = np.interp(orders[:, None] * grid, freqs, amp)
+    ratios /= np.array([fl for _, fl in used])[:, None]
+    np.minimum(ratios, 1e6, out=ratios)
+    score = ratios[0].copy()
+    for row in ratios[1:]:
+        score += row
+    return float(grid[int(np.argmax(score))])
 
 
 def _mean(values: list[float]) -> float:
@@ -454,7 +478,7 @@ def detect_all(freqs: np.ndarray, amp: np.ndarray, lines: dict[str, FaultLine],
     level is decided again without them.
     """
     freqs = np.asarray(freqs, dtype=float)
-    df = freqs[1] - freqs[0]
+    df = float(freqs[1] - freqs[0])      # a Python float: the same double, cheaper scalars
     dets = {m: explain_shaft_harmonics(detect_mode(freqs, amp, ln, cfg), ln.shaft_hz, df, cfg)
             for m, ln in lines.items()}
     order = sorted((m for m in dets if dets[m].level > OK), key=lambda m: -dets[m].snr_db)
@@ -495,18 +519,16 @@ def explain_by_family(det: ModeDetection, family_hz: np.ndarray, by: str, df: fl
     lines = det.peaks + det.sidebands
     if not lines:
         return _decided(det, cfg)
-    # Distance of each line to the nearest family line: one of its two neighbours in the
-    # sorted family (the same |f - p| as a minimum over the whole family).
-    fam = np.sort(family_hz)
-    found = np.array([p.peak_hz for p in lines])
-    j = np.searchsorted(fam, found)
-    below = fam[np.clip(j - 1, 0, fam.size - 1)]
-    above = fam[np.clip(j, 0, fam.size - 1)]
-    with np.errstate(invalid='ignore'):
-        near = np.minimum(np.abs(below - found), np.abs(above - found)) \
-            <= FAMILY_COINCIDENCE_BINS * df
-    hit = [bool(h) and not p.explained_by and math.isfinite(p.peak_hz)
-           for p, h in zip(lines, near, strict=True)]
+    # Only a finite line not yet explained can be marked; its distance to the nearest family
+    # line is the minimum over the whole family (a few lines x a few hundred: one array).
+    cand = [i for i, p in enumerate(lines) if not p.explained_by and math.isfinite(p.peak_hz)]
+    if not cand:
+        return _decided(det, cfg)
+    found = np.array([lines[i].peak_hz for i in cand])
+    near = (np.abs(family_hz[None, :] - found[:, None]).min(axis=1)
+            <= FAMILY_COINCIDENCE_BINS * df).tolist()
+    marks = set(i for i, h in zip(cand, near, strict=True) if h)
+    hit = [i in marks for i in range(len(lines))]
     if not any(hit):
         return _decided(det, cfg)
     marked = tuple(replace(p, explained_by=by) if h else p

@@ -338,7 +338,11 @@ def _kurtosis_and_crest(x: np.ndarray) -> tuple[float, float]:
     """(Pearson kurtosis, crest factor) of a block, from one pass over ``x - mean(x)``."""
     d = np.asarray(x, dtype=float)
     d = d - d.mean()
-    d2 = d * d
+    return _kurtosis_and_crest_of_squares(d * d)
+
+
+def _kurtosis_and_crest_of_squares(d2: np.ndarray) -> tuple[float, float]:
+    """:func:`_kurtosis_and_crest` from the squares ``(x - mean(x))**2`` of the block."""
     m2 = float(np.mean(d2))
     if not m2 > 0:
         return float('nan'), float('nan')
@@ -402,8 +406,8 @@ class OverallLevel:
 
 
 def overall_level(accel: np.ndarray, sample_rate: float, boundaries: ZoneBoundaries | None = None,
-                  shaft_hz: float | None = None, spectrum: np.ndarray | None = None
-                  ) -> OverallLevel:
+                  shaft_hz: float | None = None, spectrum: np.ndarray | None = None,
+                  squares: np.ndarray | None = None) -> OverallLevel:
     """Velocity r.m.s., zone, kurtosis and crest factor of one acceleration window.
 
     Parameters
@@ -419,6 +423,9 @@ def overall_level(accel: np.ndarray, sample_rate: float, boundaries: ZoneBoundar
     spectrum : numpy.ndarray, optional
         ``rfft(accel - mean(accel))`` if the caller has it (the velocity is then taken from it,
         :func:`velocity_rms_of_spectrum`, without another FFT).
+    squares : numpy.ndarray, optional
+        ``(accel - mean(accel))**2`` if the caller has it (kurtosis and crest factor from it,
+        the same numbers).
 
     Returns
     -------
@@ -430,6 +437,7 @@ def overall_level(accel: np.ndarray, sample_rate: float, boundaries: ZoneBoundar
     v = (velocity_rms(accel, sample_rate, band) if spectrum is None else
          velocity_rms_of_spectrum(spectrum, np.size(accel), sample_rate, band))
     zone = boundaries.zone(v)
-    kurt, crest = _kurtosis_and_crest(accel)
+    kurt, crest = (_kurtosis_and_crest(accel) if squares is None else
+                   _kurtosis_and_crest_of_squares(squares))
     return OverallLevel(velocity_rms_mm_s=v, band_hz=band, zone=zone, level=ZONE_LEVEL[zone],
                         kurtosis=kurt, crest_factor=crest, boundaries=boundaries)

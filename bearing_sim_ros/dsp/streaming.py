@@ -508,7 +508,8 @@ class StreamingAnalyzer:
         self._start_ns: int | None = None
         self._sample_rate: float | None = None
         self._count = 0
-        self._buf = np.zeros(0)
+        self._store = np.zeros(0)       # samples [_buf_start, _count) at _store[_off:_off + n]
+        self._off = 0
         self._buf_start = 0
         self._next_end = 0              # set from the stream's own rate at its first batch
 
@@ -637,18 +638,34 @@ class StreamingAnalyzer:
         if self._start_ns is None:
             self._start_ns, self._sample_rate = stamp_ns, float(sample_rate)
             self._next_end = self._layout(self._sample_rate)[0]
-        self._buf = np.concatenate([self._buf, x])
-        self._count += x.size
         w, hop = self._layout(float(sample_rate))   # == self._sample_rate (a new rate reset above)
+        self._append(x, w)
         while self._next_end <= self._count:
-            lo = self._next_end - w - self._buf_start
-            block = self._buf[lo:lo + w]
+            lo = self._off + self._next_end - w - self._buf_start
+            block = self._store[lo:lo + w]
             out.windows.append(self._analyze(block, self._next_end, shaft_hz))
             self._next_end += hop
         keep_from = max(self._buf_start, self._next_end - w)
-        self._buf = self._buf[keep_from - self._buf_start:]
+        self._off += keep_from - self._buf_start
         self._buf_start = keep_from
         return out
+
+    def _append(self, x: np.ndarray, window: int) -> None:
+        """Append a batch to the kept samples.
+
+        The samples live in one array with room to spare; the kept ones are moved to its front
+        only when a batch does not fit behind them (about once per two windows), instead of
+        concatenating the whole window again at every batch.
+        """
+        held = self._count - self._buf_start
+        if self._off + held + x.size > self._store.size:
+            store = self._store
+            if held + x.size > store.size // 2:
+                store = np.empty(2 * (window + x.size))
+            store[:held] = self._store[self._off:self._off + held]
+            self._store, self._off = store, 0
+        self._store[self._off + held:self._off + held + x.size] = x
+        self._count += x.size
 
     def _continuity(self, stamp_ns: int, sample_rate: float) -> StreamEvent | None:
         if self._start_ns is None:
@@ -679,15 +696,20 @@ class StreamingAnalyzer:
         assert start_ns is not None and sample_rate is not None   # set by push's first batch
         start = _time_ns(start_ns, end_index - block.size, sample_rate)
         end = _time_ns(start_ns, end_index, sample_rate)
-        problem = flat_sensor(block)
+        # The block less its mean and its squares serve the flat-sensor check, the level's
+        # moments and the FFT (each computed once: the same numbers as computed by each).
+        centred = block - block.mean()
+        squares = centred * centred
+        problem = flat_sensor(block, squares)
         if problem is not None:
             # Nothing to demodulate: no band, no spectrum, no alarm (and no kurtogram error).
             empty = np.zeros(0)
             return WindowResult(start, end, sample_rate, empty, empty,
                                 BandChoice(0.0, 0.0, float('nan'), float('nan')), shaft_hz,
                                 False, {}, self.levels, (), problem)
-        raw = sfft.rfft(block - block.mean())   # one FFT for the level and the analysis
-        overall = overall_level(block, sample_rate, cfg.zone_boundaries, shaft_hz, spectrum=raw)
+        raw = sfft.rfft(centred)            # one FFT for the level and the analysis
+        overall = overall_level(block, sample_rate, cfg.zone_boundaries, shaft_hz, spectrum=raw,
+                                squares=squares)
         if shaft_hz is not None:
             problem = speed_problem(cfg, shaft_hz, sample_rate, block.size)
             if problem is not None:
@@ -714,9 +736,13 @@ FLAT_STD = 1e-6
 below the noise floor of any accelerometer (the quietest piezoelectric ones are near 1 ug)."""
 
 
-def flat_sensor(block: np.ndarray) -> str | None:
-    """Return why ``block`` cannot be a live accelerometer (constant or nearly), or None."""
-    std = float(np.std(block))
+def flat_sensor(block: np.ndarray, squares: np.ndarray | None = None) -> str | None:
+    """Return why ``block`` cannot be a live accelerometer (constant or nearly), or None.
+
+    ``squares``, if given, is ``(block - mean(block))**2`` (its mean is the variance
+    ``numpy.std`` takes the root of: the same number).
+    """
+    std = float(np.std(block)) if squares is None else math.sqrt(float(np.mean(squares)))
     if std >= FLAT_STD:
         return None
     return (f'sensor dead/flat: the window of {block.size} samples is constant at '
