@@ -37,6 +37,8 @@ def test_help_prints_usage_and_exits_without_side_effects(node, flag, tmp_path):
     assert '--params-file FILE' in proc.stdout and '__ns:=' in proc.stdout
     assert 'Traceback' not in proc.stdout + proc.stderr
     assert list(tmp_path.iterdir()) == []
+    if node == 'bearing_fleet':        # its own option is in the usage line, not only below
+        assert '[-h] [--threads N] [--ros-args' in proc.stdout.splitlines()[0]
 
 
 @pytest.mark.slow  # runs node executables in a subprocess

@@ -98,7 +98,7 @@ def run_paced(threads: int):
 def main(args=None) -> None:
     """Entry point of ``ros2 run bearing_sim_ros bearing_fleet``."""
     argv = sys.argv[1:] if args is None else list(args)
-    exit_if_help(argv, __doc__, 'bearing_fleet', SPECS, read_only)
+    exit_if_help(argv, __doc__, 'bearing_fleet', SPECS, read_only, options='[--threads N]')
     options = parse_own_arguments(argv)
     try:
         namespaces = bearings_of(params_files(argv), 'bearing_sim')

@@ -106,7 +106,8 @@ def _param_lines(params: Iterable, read_only: Callable[[object], bool]) -> list[
 
 
 def exit_if_help(args: Sequence[str] | None, doc: str | None, name: str, params: Iterable = (),
-                 read_only: Callable[[object], bool] = lambda spec: False) -> None:
+                 read_only: Callable[[object], bool] = lambda spec: False,
+                 options: str = '') -> None:
     """Print a usage text and exit with status 0 if the arguments ask for help.
 
     Call first in a node's ``main``: nothing is initialised or created before the exit.
@@ -124,14 +125,18 @@ def exit_if_help(args: Sequence[str] | None, doc: str | None, name: str, params:
         Parameter schema to list, one line each: name, default, allowed range.
     read_only : callable, optional
         Whether a parameter of ``params`` is fixed once the node runs.
+    options : str, optional
+        The executable's own options for the usage line, e.g. ``'[--threads N]'``.
     """
     argv = sys.argv[1:] if args is None else list(args)
     if not help_requested(argv):
         return
     text = inspect.cleandoc(doc or '')
     text = re.sub(r':\w+:`~?([^`]+)`', r'\1', text).replace('``', '').replace('::\n', ':\n')
-    lines = [f'usage: ros2 run bearing_sim_ros {name} [-h] [--ros-args ROS_ARGUMENTS...]',
-             f'       python -m bearing_sim_ros.nodes.{name} [-h] [--ros-args ROS_ARGUMENTS...]',
+    own = f' {options}' if options else ''
+    lines = [f'usage: ros2 run bearing_sim_ros {name} [-h]{own} [--ros-args ROS_ARGUMENTS...]',
+             f'       python -m bearing_sim_ros.nodes.{name} [-h]{own} '
+             '[--ros-args ROS_ARGUMENTS...]',
              '', text, '', ROS_ARGS_HELP]
     params = list(params)
     if params:
