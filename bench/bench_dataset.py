@@ -11,6 +11,8 @@ keeps it). The wall time covers everything ``generate`` does: worker start-up (N
 loads once per process), the model, CDR and MCAP writing, each bag read back and hashed, the
 manifest (not a LocalCluster's own start-up). A serial reference (one scenario in this process)
 gives the model's real-time factor on one core at the same moment, since the box is shared.
+``--set KEY=VALUE`` (repeatable) fixes a simulator parameter for every scenario (the grid's
+``base:``), e.g. ``--set solver.substeps=6`` (docs/MODEL.md, Cost: the step's accuracy).
 """
 
 import argparse
@@ -32,13 +34,24 @@ SPEEDS = (1750.0, 1772.0, 1797.0)
 LOCATIONS = ('none', 'outer', 'inner', 'ball')
 
 
-def grid(scenarios: int, duration: float) -> dict:
+def grid(scenarios: int, duration: float, base: dict | None = None) -> dict:
     """Return a grid of ``scenarios`` (a multiple of 12) scenarios of ``duration`` s."""
     per_seed = len(SPEEDS) * len(LOCATIONS)
     if scenarios % per_seed:
         raise SystemExit(f'--scenarios must be a multiple of {per_seed}')
-    return {'grid': {'shaft_speed_rpm': list(SPEEDS), 'defect.location': list(LOCATIONS)},
+    return {'base': dict(base or {}),
+            'grid': {'shaft_speed_rpm': list(SPEEDS), 'defect.location': list(LOCATIONS)},
             'duration': duration, 'seeds': list(range(scenarios // per_seed))}
+
+
+def base_value(text: str) -> tuple[str, object]:
+    """``KEY=VALUE`` of ``--set``, the value read as YAML (as in a grid file)."""
+    import yaml
+
+    key, sep, value = text.partition('=')
+    if not sep or not key:
+        raise argparse.ArgumentTypeError(f'{text!r} is not KEY=VALUE')
+    return key, yaml.safe_load(value)
 
 
 def main() -> None:
@@ -49,9 +62,11 @@ def main() -> None:
     parser.add_argument('--scenarios', type=int, default=60)
     parser.add_argument('--duration', type=float, default=60.0)
     parser.add_argument('--keep', metavar='DIR', default=None)
+    parser.add_argument('--set', metavar='KEY=VALUE', type=base_value, action='append',
+                        default=[], help='a simulator parameter for every scenario (base:)')
     args = parser.parse_args()
 
-    g = parse_grid(grid(args.scenarios, args.duration))
+    g = parse_grid(grid(args.scenarios, args.duration, dict(args.set)))
     tmp = tempfile.mkdtemp(prefix='bench_dataset_')
     out = args.keep or os.path.join(tmp, 'dataset')
     try:
