@@ -126,7 +126,7 @@ def run(n: int, seconds: float, node, executor, work: str,
     overruns = sum(int(v['overruns']) - base.get(k, 0) for k, v in stats.items())
     p99 = max(float(v['lag_p99_ms']) for v in stats.values()) if stats else float('nan')
     lag = max(float(v['max_lag_ms']) for v in stats.values()) if stats else float('nan')
-    reports = {ns: pipeline.stream_report(bag, ns) for ns in names}
+    reports = pipeline.stream_reports(bag, names)
     contiguous = all(r.contiguous and r.batches > 0 for r in reports.values())
     drops = sum(r.missing_batches + r.duplicates + r.backwards + r.odd_steps
                 for r in reports.values())
@@ -193,7 +193,7 @@ def main() -> None:
     finally:
         executor.remove_node(node)
         node.destroy_node()
-        rclpy.shutdown()
+        rclpy.try_shutdown()   # Ctrl-C has already shut the context down
         shutil.rmtree(work, ignore_errors=True)
     mode = ('one fleet process each for sims and analyzers' if args.fleet
             else 'processes per bearing')
@@ -206,4 +206,7 @@ def main() -> None:
 
 
 if __name__ == '__main__':
-    main()
+    try:
+        main()
+    except KeyboardInterrupt:       # the processes are stopped and the work folder removed
+        sys.exit('bench_fleet: interrupted; the sizes above are complete, the last one is not')

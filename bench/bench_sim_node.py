@@ -161,7 +161,7 @@ def main() -> None:
     finally:
         executor.remove_node(node)
         node.destroy_node()
-        rclpy.shutdown()
+        rclpy.try_shutdown()   # Ctrl-C has already shut the context down
 
 
 if __name__ == '__main__':

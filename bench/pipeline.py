@@ -142,33 +142,52 @@ class StreamReport:
 
 def stream_report(bag: os.PathLike | str, ns: str) -> StreamReport:
     """Read ``<ns>/vibration/accel`` and ``/diagnostics`` of a bag into a StreamReport."""
+    return stream_reports(bag, [ns])[ns]
+
+
+def stream_reports(bag: os.PathLike | str, namespaces: list[str]) -> dict[str, StreamReport]:
+    """:func:`stream_report` of every namespace, reading the bag once (a fleet's soak)."""
     from diagnostic_msgs.msg import DiagnosticArray
     from rclpy.serialization import deserialize_message
 
     from bearing_sim_ros.bag.reader import BagReader
 
-    accel, speed = f'{ns}/vibration/accel', f'{ns}/vibration/shaft_speed'
-    rep = StreamReport()
-    stamps, logs = [], []
-    for m in BagReader(bag).messages([accel, speed, '/diagnostics']):
-        if m.topic == accel:
-            stamps.append(cdr_stamp_ns(m.data))
-            logs.append(m.log_time)
-        elif m.topic == speed:
-            rep.speed_messages += 1
-        else:
+    reports = {ns: StreamReport() for ns in namespaces}
+    accel = {f'{ns}/vibration/accel': ns for ns in namespaces}
+    speed = {f'{ns}/vibration/shaft_speed': ns for ns in namespaces}
+    stamps: dict[str, list[int]] = {ns: [] for ns in namespaces}
+    logs: dict[str, list[int]] = {ns: [] for ns in namespaces}
+    for m in BagReader(bag).messages([*accel, *speed, '/diagnostics']):
+        if m.topic in accel:
+            stamps[accel[m.topic]].append(cdr_stamp_ns(m.data))
+            logs[accel[m.topic]].append(m.log_time)
+        elif m.topic in speed:
+            reports[speed[m.topic]].speed_messages += 1
+        elif m.topic == '/diagnostics':
             arr = deserialize_message(m.data, DiagnosticArray)
             t = arr.header.stamp.sec * 1_000_000_000 + arr.header.stamp.nanosec
             for st in arr.status:
-                values = {kv.key: kv.value for kv in st.values}
-                if st.name == f'{ns}/bearing_sim: stream':
-                    rep.sim_status.append((t, values))
-                elif st.name == f'{ns}/envelope_analyzer: input':
-                    rep.analyzer_status.append((t, values, st.message))
-                elif st.name.startswith(f'{ns}/envelope_analyzer: '):
-                    rep.alarm_levels[st.name] = st.level
+                ns, _, what = st.name.partition('/bearing_sim: ')
+                if what == 'stream' and ns in reports:
+                    reports[ns].sim_status.append((t, {kv.key: kv.value for kv in st.values}))
+                    continue
+                ns, _, what = st.name.partition('/envelope_analyzer: ')
+                if not what or ns not in reports:
+                    continue
+                if what == 'input':
+                    reports[ns].analyzer_status.append(
+                        (t, {kv.key: kv.value for kv in st.values}, st.message))
+                else:
+                    reports[ns].alarm_levels[st.name] = st.level
+    for ns, rep in reports.items():
+        _fill_continuity(rep, stamps[ns], logs[ns])
+    return reports
+
+
+def _fill_continuity(rep: StreamReport, stamps: list[int], logs: list[int]) -> None:
+    """Set the batch counts and stamp steps of ``rep`` from its accel stamps and log times."""
     if not stamps:
-        return rep
+        return
     s = np.array(stamps, dtype=np.int64)
     steps = np.diff(s)
     rep.batches = len(s)
@@ -182,4 +201,3 @@ def stream_report(bag: os.PathLike | str, ns: str) -> StreamReport:
     rep.gaps = int(np.sum(whole))
     rep.missing_batches = int(np.sum(big[whole] // BATCH_NS - 1))
     rep.odd_steps = int(np.sum(~whole) + np.sum((steps > 0) & (steps < BATCH_NS)))
-    return rep
