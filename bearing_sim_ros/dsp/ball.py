@@ -266,6 +266,7 @@ def band_energy(freqs: np.ndarray, power: np.ndarray, low_hz: float, high_hz: fl
     band centre; reference bands overlapping the band or its Hann main lobe (+-2 bins) are
     left out, DC too.
     """
+    power = np.asarray(power, dtype=float)     # the sums below run in doubles
     df = float(freqs[1] - freqs[0])
     i0 = max(1, int(math.ceil(low_hz / df - 1e-9)))
     i1 = min(power.size - 1, int(math.floor(high_hz / df + 1e-9)))
@@ -366,15 +367,37 @@ def detect_ball(freqs: np.ndarray, power: np.ndarray, line: FaultLine,
     """
     freqs = np.asarray(freqs, dtype=float)
     df = float(freqs[1] - freqs[0])
+    return _ball_detection(ball_bands(freqs, power, line, cfg, floor_halfwidth_hz), line, combs,
+                           cfg, df, ready, note)
+
+
+def ball_bands(freqs: np.ndarray, power: np.ndarray, line: FaultLine, cfg: BallConfig,
+               floor_halfwidth_hz: float) -> tuple[BandEnergy | None, BandEnergy | None]:
+    """Band energies of the ball line's slip bands, fundamental and second harmonic.
+
+    None for a band that reaches into the spectrum's last main lobe (:func:`detect_ball`).
+    """
+    df = float(freqs[1] - freqs[0])
     f0 = line.fundamental_hz
-    peaks = []
+    bands: list[BandEnergy | None] = []
     for k in (1, 2):
         lo, hi = slip_band(k * f0, cfg.slip_max, df)
-        if hi > freqs[-1] - MAIN_LOBE_BINS * df:
+        bands.append(None if hi > freqs[-1] - MAIN_LOBE_BINS * df else
+                     band_energy(freqs, power, lo, hi, floor_halfwidth_hz))
+    return bands[0], bands[1]
+
+
+def _ball_detection(bands: tuple[BandEnergy | None, BandEnergy | None], line: FaultLine,
+                    combs: dict[str, np.ndarray], cfg: BallConfig, df: float, ready: bool,
+                    note: str) -> ModeDetection:
+    """:func:`detect_ball` from the slip bands' energies (:func:`ball_bands`)."""
+    f0 = line.fundamental_hz
+    peaks = []
+    for k, b in zip((1, 2), bands, strict=True):
+        if b is None:
             peaks.append(HarmonicPeak(k, k * f0, float('nan'), 0.0, float('nan'),
                                       float('nan')))
             continue
-        b = band_energy(freqs, power, lo, hi, floor_halfwidth_hz)
         peaks.append(HarmonicPeak(k, k * f0, b.peak_hz, b.energy, b.floor, b.snr_db,
                                   _explained_by(b, combs, df)))
     used = [p for p in peaks if math.isfinite(p.snr_db) and not p.explained_by]
@@ -387,7 +410,6 @@ def detect_ball(freqs: np.ndarray, power: np.ndarray, line: FaultLine,
                 if p.counts(t))
     return ModeDetection(line.mode, f0, peaks[0].peak_hz, peaks[0].snr_db, tuple(peaks),
                          n_det, float('nan'), level, total, (), 0, note=note)
-
 
 RACES = ('outer', 'inner')
 
@@ -468,13 +490,16 @@ def ball_mode(freqs: np.ndarray, power: np.ndarray, lines: dict[str, FaultLine],
     combs : dict
         The present race and cage combs (:func:`present_combs`).
     """
-    alone = detect_ball(freqs, power, lines['ball'], {}, cfg, floor_halfwidth_hz, ready, note)
+    freqs = np.asarray(freqs, dtype=float)
+    df = float(freqs[1] - freqs[0])
+    # The slip bands' energies do not depend on the combs: computed once, judged twice.
+    bands = ball_bands(freqs, power, lines['ball'], cfg, floor_halfwidth_hz)
+    alone = _ball_detection(bands, lines['ball'], {}, cfg, df, ready, note)
     combs = present_combs(freqs, power, lines, window_detections, alarm_levels, alone.snr_db,
                           cfg, harmonics, tolerance, floor_halfwidth_hz)
     if not combs:
         return alone, combs
-    return (detect_ball(freqs, power, lines['ball'], combs, cfg, floor_halfwidth_hz, ready, note),
-            combs)
+    return _ball_detection(bands, lines['ball'], combs, cfg, df, ready, note), combs
 
 
 CAGE_COMB_ORDERS = 3

@@ -56,8 +56,11 @@ def check_band(band: tuple[float, float] | None, sample_rate: float) -> tuple[fl
 def prewhiten_spectrum(spectrum: np.ndarray) -> np.ndarray:
     """Cepstrum pre-whitening of an rfft spectrum: ``X / |X|`` (zero bins stay zero)."""
     mag = np.abs(spectrum)
+    nonzero = mag > 0
+    if nonzero.all():
+        return spectrum / mag           # the same quotients, without the masked loop
     out = np.zeros_like(spectrum)
-    np.divide(spectrum, mag, out=out, where=mag > 0)
+    np.divide(spectrum, mag, out=out, where=nonzero)
     return out
 
 

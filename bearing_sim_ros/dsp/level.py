@@ -302,12 +302,15 @@ def velocity_rms_of_spectrum(spectrum: np.ndarray, n_samples: int, sample_rate: 
     if k1 <= k0:
         return 0.0
     m = spectrum.size
-    idx = np.arange(k0 - 1, k1 + 1)
-    # X[-1] = conj X[1]; X[m] = conj X[m - 2] (n even) or conj X[m - 1] (n odd)
-    mirror = np.where(idx < 0, -idx, np.where(idx >= m, (2 * (m - 1) if n % 2 == 0
-                                                        else 2 * m - 1) - idx, idx))
-    nb = spectrum[mirror]
-    nb = np.where((idx < 0) | (idx >= m), np.conj(nb), nb)
+    if k1 + 1 <= m:
+        nb = spectrum[k0 - 1:k1 + 1]        # k0 >= 1: every neighbour inside the rfft
+    else:
+        idx = np.arange(k0 - 1, k1 + 1)
+        # X[-1] = conj X[1]; X[m] = conj X[m - 2] (n even) or conj X[m - 1] (n odd)
+        mirror = np.where(idx < 0, -idx, np.where(idx >= m, (2 * (m - 1) if n % 2 == 0
+                                                            else 2 * m - 1) - idx, idx))
+        nb = spectrum[mirror]
+        nb = np.where((idx < 0) | (idx >= m), np.conj(nb), nb)
     hann_bins = 0.5 * nb[1:-1] - 0.25 * (nb[:-2] + nb[2:])
     return _velocity_of_hann_bins(hann_bins, k0, n, sample_rate, (lo, hi))
 
@@ -323,15 +326,30 @@ def _band_slice(n: int, sample_rate: float, band: tuple[float, float]) -> tuple[
 def _velocity_of_hann_bins(hann_bins: np.ndarray, k0: int, n: int, sample_rate: float,
                            band: tuple[float, float]) -> float:
     """Velocity r.m.s., mm/s, from the Hann spectrum's bins ``k0 ..`` (the bins of the band)."""
-    weights = _band_weights(n, sample_rate, band)[k0:k0 + hann_bins.size]
-    f = (np.arange(k0, k0 + hann_bins.size)) * (sample_rate / n)
-    one_sided = np.full(hann_bins.size, 2.0)
-    if n % 2 == 0 and k0 + hann_bins.size == n // 2 + 1:
-        one_sided[-1] = 1.0     # the Nyquist bin has no mirror
-    keep = weights > 0
-    power = np.abs(hann_bins[keep]) ** 2 / (2 * np.pi * f[keep]) ** 2
-    mean_square = float(np.sum(one_sided[keep] * weights[keep] * power)) / n ** 2
+    keep, coef, denom = _velocity_weights(n, sample_rate, band, k0, hann_bins.size)
+    power = np.abs(hann_bins[keep]) ** 2 / denom
+    mean_square = float(np.sum(coef * power)) / n ** 2
     return 1000.0 * math.sqrt(mean_square / _HANN_MEAN_SQUARE)
+
+
+@functools.lru_cache(maxsize=32)
+def _velocity_weights(n: int, sample_rate: float, band: tuple[float, float], k0: int,
+                      size: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Bins with weight > 0 among ``k0 .. k0 + size``, their factors and ``(2 pi f)^2``.
+
+    The factors are one-sidedness (2, 1 for the Nyquist bin) times the band weight. Read-only,
+    cached per layout and band (the same numbers every window: computed once).
+    """
+    weights = _band_weights(n, sample_rate, band)[k0:k0 + size]
+    f = (np.arange(k0, k0 + size)) * (sample_rate / n)
+    one_sided = np.full(size, 2.0)
+    if n % 2 == 0 and k0 + size == n // 2 + 1:
+        one_sided[-1] = 1.0     # the Nyquist bin has no mirror
+    keep = np.flatnonzero(weights > 0)
+    out = (keep, one_sided[keep] * weights[keep], (2 * np.pi * f[keep]) ** 2)
+    for a in out:
+        a.flags.writeable = False
+    return out
 
 
 def _kurtosis_and_crest(x: np.ndarray) -> tuple[float, float]:

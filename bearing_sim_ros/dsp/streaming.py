@@ -716,7 +716,9 @@ class StreamingAnalyzer:
                 shaft_hz = None
         res = analyze_spectrum(raw, block.size, sample_rate, cfg, shaft_hz, self._ball_average,
                                self.levels, self.band_tracker, end)
-        keep = res.freqs_hz <= cfg.spectrum_max_hz
+        # The axis rises from 0 Hz: the bins up to spectrum_max_hz are a leading slice
+        # (copied: the result owns its arrays, as a boolean mask would give them).
+        keep = slice(0, int(np.searchsorted(res.freqs_hz, cfg.spectrum_max_hz, side='right')))
         changed = []
         trusted = bool(res.detections)
         if trusted:
@@ -725,7 +727,8 @@ class StreamingAnalyzer:
                     changed.append(m)
         return WindowResult(
             start_ns=start, end_ns=end, sample_rate=sample_rate,
-            freqs_hz=res.freqs_hz[keep], amplitude=res.amplitude[keep], band=res.band,
+            freqs_hz=res.freqs_hz[keep].copy(), amplitude=res.amplitude[keep].copy(),
+            band=res.band,
             shaft_hz=shaft_hz, trusted=trusted, detections=res.detections,
             levels=self.levels, changed=tuple(changed), input_problem=problem,
             overall_level=overall)
