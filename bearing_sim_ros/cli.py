@@ -27,7 +27,7 @@ import os
 import signal
 import sys
 
-from bearing_sim_ros.argparsing import OneLineParser
+from bearing_sim_ros.argparsing import OneLineParser, whole_number
 from bearing_sim_ros.model.params import (
     SPEC_BY_NAME,
     ParameterError,
@@ -596,21 +596,8 @@ def _positive(text: str) -> float:
     return value
 
 
-def _whole_number(low: int, high: int, unit: str, of: str = ''):
-    """Return an argparse type: a whole number in [low, high] (``of``: ' of Hz' after 'number')."""
-    def parse(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f'{text!r} is not a whole number{of}') from None
-        if not low <= value <= high:
-            raise argparse.ArgumentTypeError(f'{text} is out of range: [{low}, {high}] {unit}')
-        return value
-    return parse
-
-
-_workers = _whole_number(1, 1024, 'worker processes')
-_rate = _whole_number(1000, 200000, 'Hz', of=' of Hz')
+_workers = whole_number(1, 1024, 'worker processes')
+_rate = whole_number(1000, 200000, 'Hz', of=' of Hz')
 
 
 def _add_analyzer_arguments(parser: argparse.ArgumentParser) -> None:

@@ -11,19 +11,15 @@ from __future__ import annotations
 
 import argparse
 
+from ..argparsing import whole_number
+
 MAX_START_S = 2**31 - 10**6
 """Latest --start-time, s: a ROS stamp's seconds are an int32 (until 2038), and the record's
 last sample must fit too (CWRU records are minutes long; this leaves 11 days)."""
 
 
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f'{text!r} is not a whole number') from None
-    if value <= 0:
-        raise argparse.ArgumentTypeError(f'{text} must be > 0')
-    return value
+_batch_size = whole_number(1, 120000, 'samples')
+_sample_rate = whole_number(1000, 200000, 'Hz', of=' of Hz')
 
 
 def _start_time(text: str) -> float:
@@ -52,14 +48,14 @@ def add_import_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--record', default=None, help='record number if the file has several')
     parser.add_argument('--rpm', type=float, default=None,
                         help="motor speed (default: the file's XnnnRPM)")
-    parser.add_argument('--sample-rate', type=int, default=None, metavar='HZ',
+    parser.add_argument('--sample-rate', type=_sample_rate, default=None, metavar='HZ',
                         help='default 12000 (48000 for the normal baseline records 97-100)')
     parser.add_argument('--bearing', default='6205', choices=['6205', '6203'],
                         help='geometry stored in the bag: 6205 (drive end, default) or 6203 '
                         '(fan end; for the FE channel and fan-end fault records)')
     parser.add_argument('--namespace', default='/', type=_namespace,
                         help='topic namespace, e.g. /line3/pump7')
-    parser.add_argument('--batch-size', type=_positive_int, default=None,
+    parser.add_argument('--batch-size', type=_batch_size, default=None,
                         help='samples per message (default: sample rate / 10)')
     parser.add_argument('--frame-id', default='bearing_housing')
     parser.add_argument('--start-time', type=_start_time, default=0.0, metavar='S',
