@@ -104,6 +104,15 @@ class HarmonicPeak:
         return (not self.explained_by and math.isfinite(self.snr_db)
                 and self.snr_db >= threshold_db)
 
+    def explained(self, by: str) -> HarmonicPeak:
+        """Return this line marked ``explained_by=by``.
+
+        ``dataclasses.replace(self, explained_by=by)``, built directly: it runs for a dozen
+        lines a window, and replace's field-by-field copy costs about three times as much.
+        """
+        return HarmonicPeak(self.order, self.expected_hz, self.peak_hz, self.amplitude,
+                            self.floor, self.snr_db, by)
+
 
 @dataclass(frozen=True)
 class ModeDetection:
@@ -462,8 +471,8 @@ def explain_shaft_harmonics(det: ModeDetection, shaft_hz: float, df: float,
               + [p for p in det.sidebands if p.counts(cfg.sideband_db)])
     if not strong or not all(on_shaft(p) for p in strong):
         return det
-    peaks = tuple(replace(p, explained_by='shaft') if p in strong else p for p in det.peaks)
-    sbs = tuple(replace(p, explained_by='shaft') if p in strong else p for p in det.sidebands)
+    peaks = tuple(p.explained('shaft') if p in strong else p for p in det.peaks)
+    sbs = tuple(p.explained('shaft') if p in strong else p for p in det.sidebands)
     return _decided(replace(det, peaks=peaks, sidebands=sbs), cfg)
 
 
@@ -531,7 +540,7 @@ def explain_by_family(det: ModeDetection, family_hz: np.ndarray, by: str, df: fl
     hit = [i in marks for i in range(len(lines))]
     if not any(hit):
         return _decided(det, cfg)
-    marked = tuple(replace(p, explained_by=by) if h else p
+    marked = tuple(p.explained(by) if h else p
                    for p, h in zip(lines, hit, strict=True))
     k = len(det.peaks)
     return _decided(replace(det, peaks=marked[:k], sidebands=marked[k:]), cfg)
