@@ -170,10 +170,10 @@ class Recorder(Node):
         old = self._subscription_of.pop(name, None)
         if old is not None:
             self.destroy_subscription(old)
-        # Only the matched event: the default incompatible-QoS/type handlers would be two more
-        # entities per topic in every wait set, and the request follows the offer anyway.
-        events = SubscriptionEventCallbacks(matched=partial(self._on_matched, name),
-                                            use_default_callbacks=False)
+        # No QoS event handlers: each would be one more entity per topic in every wait set
+        # (rclpy builds it in Python). A new publisher is found by its first message (held
+        # until the graph shows its QoS) or by the discovery poll, whichever comes first.
+        events = SubscriptionEventCallbacks(use_default_callbacks=False)
         self._subscription_of[name] = self.create_subscription(
             msg_type, name, partial(self._on_message, name), qos_to_rclpy(request), raw=True,
             event_callbacks=events)
@@ -220,10 +220,6 @@ class Recorder(Node):
             f'{"reliable" if state.request.reliable else "best effort"}')
         for data, info in pending:
             self._write(name, data, info)
-
-    def _on_matched(self, name: str, status) -> None:
-        if status.current_count_change > 0 and self.topics.waiting(name):
-            self._discover_topic(name)
 
     def _ignore(self, name: str, reason: str) -> None:
         if self.topics.ignore(name):
