@@ -15,10 +15,14 @@ the worst one seen. Then everything
 is stopped (sims first) and the bag is read: stamp continuity per bearing (drops, repeats);
 the analyzers' input statuses (gaps/resets) come from the same bag.
 
-N keeps real time when every sim has lag p99 below one batch (100 ms) and no backlog beyond
-one batch, and nothing is dropped (bag contiguous, no analyzer reset). Overruns are listed:
-on a VM whose scheduler stalls by itself (see the host baseline, printed first, the same as
-``bench_sim_node.py``'s) an occasional overrun is the host's, not the node's.
+N keeps real time when the lag p99 stays below one batch (100 ms) over the whole window, no
+backlog beyond one batch is left at the end, and nothing is dropped (bag contiguous, no
+analyzer reset). An overrun is a batch published more than one batch late, so "lag p99 below
+one batch over the window" is "at most 1 % of the window's batches overran"; the sims' own
+``lag_p99_ms`` covers only their last 10 s (a fleet that fell seconds behind and caught up
+would pass on it alone), so both are required. On a VM whose scheduler stalls by itself (see
+the host baseline, printed first, the same as ``bench_sim_node.py``'s) an occasional overrun
+is the host's, not the node's.
 
     .venv/bin/python bench/bench_fleet.py [--max-n 6] [--seconds 20]
     .venv/bin/python bench/bench_fleet.py --fleet [--sizes 8,16,24,32] [--seconds 600]
@@ -134,12 +138,15 @@ def run(n: int, seconds: float, node, executor, work: str,
                      default=0) for r in reports.values())
     no_status = [ns for ns, r in reports.items() if not r.analyzer_status]
     final_ahead = min((int(v['samples_ahead']) for v in stats.values()), default=-10**9)
-    ok = (len(stats) == n and p99 < 100.0 and final_ahead >= -pipeline.BATCH and contiguous
-          and resets == 0 and not no_status)
+    window_batches = n * seconds * pipeline.RATE / pipeline.BATCH
+    overrun_share = overruns / window_batches
+    ok = (len(stats) == n and p99 < 100.0 and overrun_share <= 0.01
+          and final_ahead >= -pipeline.BATCH and contiguous and resets == 0 and not no_status)
     cpu_sim = sum(cpu[p.pid] for p in sims) * 100
     cpu_ana = sum(cpu[p.pid] for p in analyzers) * 100
     print(f'N={n}: lag p99 {p99:.1f} ms (max over sims), max lag {lag:.1f} ms, {overruns} '
-          f'overruns in {seconds:.0f} s, backlog at the end {max(0, -final_ahead)} samples '
+          f'overruns in {seconds:.0f} s ({100 * overrun_share:.2f} % of batches), backlog at '
+          f'the end {max(0, -final_ahead)} samples '
           f'(worst seen {max(0, -worst_ahead)}); bag '
           f'{sum(r.batches for r in reports.values())} batches, {drops} dropped/repeated, '
           f'{"contiguous" if contiguous else "NOT contiguous"}; analyzer gaps/resets/rejects '
