@@ -101,9 +101,9 @@ def test_the_age_rule_runs_on_the_stream_clock():
     assert period == round(BAND_MAX_AGE_S * 1e9)
     end = 7 * period - 1                            # selected just before a boundary
     assert tracker.stale(SHAFT, 0.5, 0.02, HOP_S, end) == 'none held'
-    tracker.hold(band, (2520, 5041), SHAFT, 0.5, 5040, 'none held')
+    tracker.hold(band, (2520, 5041), SHAFT, 0.5, 5040, 'none held', end)
     assert tracker.stale(SHAFT, 0.5, 0.02, HOP_S, end + int(HOP_S * 1e9)) == 'age'
-    tracker.hold(band, (2520, 5041), SHAFT, 0.5, 5040, 'age')
+    tracker.hold(band, (2520, 5041), SHAFT, 0.5, 5040, 'age', end + int(HOP_S * 1e9))
     for k in range(2, 5):                           # the rest of that period: held
         assert tracker.stale(SHAFT, 0.5, 0.02, HOP_S, end + k * int(HOP_S * 1e9)) is None
     assert tracker.stale(SHAFT, 0.5, 0.02, HOP_S, end + 5 * int(HOP_S * 1e9)) == 'age'

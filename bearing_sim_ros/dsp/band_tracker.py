@@ -134,7 +134,6 @@ class BandTracker:
         self.selections = 0
         self.windows = 0
         self.reasons: dict[str, int] = {}
-        self._end_ns: int | None = None     # end stamp of the window being analyzed
 
     def reset(self) -> None:
         """Forget the held band (stream event, new configuration)."""
@@ -158,7 +157,6 @@ class BandTracker:
         window's end stamp, ns (rule 4 in stream time); None counts windows instead.
         """
         self.windows += 1
-        self._end_ns = end_ns
         held = self.held
         if held is None:
             return 'none held'
@@ -191,9 +189,10 @@ class BandTracker:
         return None
 
     def hold(self, band: BandChoice, bins: tuple[int, int], shaft_hz: float,
-             full_kurtosis: float, full_bins: int, reason: str) -> None:
-        """Keep ``band``, selected in this window for ``reason``."""
+             full_kurtosis: float, full_bins: int, reason: str,
+             end_ns: int | None = None) -> None:
+        """Keep ``band``, selected in this window (ending at ``end_ns``, ns) for ``reason``."""
         self.held = HeldBand(band, bins, float(shaft_hz), full_kurtosis, full_bins,
-                             self.windows, self._end_ns)
+                             self.windows, end_ns)
         self.selections += 1
         self.reasons[reason] = self.reasons.get(reason, 0) + 1

@@ -320,7 +320,7 @@ def _kurtogram_band(spectrum: np.ndarray, n: int, sample_rate: float, config: An
     freqs, amp = chosen
     if tracker is not None and reason is not None and full is not None and shaft_hz is not None:
         tracker.hold(band, band_bins(n, sample_rate, band.low_hz, band.high_hz), shaft_hz,
-                     full.kurtosis, full.bins, reason)
+                     full.kurtosis, full.bins, reason, end_ns)
     return band, freqs, amp
 
 
