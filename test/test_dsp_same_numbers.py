@@ -21,10 +21,18 @@ from bearing_sim_ros.dsp.detection import (
     _decided,
     detect_mode,
     explain_by_family,
-    median,
 )
 from bearing_sim_ros.dsp.frequencies import fault_lines
 from bearing_sim_ros.model.geometry import SKF_6205
+
+
+def median(vals):
+    """The floors' median before ``median_of_list`` (``numpy.median`` without its machinery)."""
+    s = np.sort(vals)
+    h = s.size // 2
+    if s.size == 0 or math.isnan(s[-1]):
+        return float('nan')
+    return float(s[h]) if s.size % 2 else float((s[h - 1] + s[h]) / 2.0)
 
 
 def reference_floor(freqs, amp, centre, exclude, halfwidth):

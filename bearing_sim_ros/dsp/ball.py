@@ -411,6 +411,7 @@ def _ball_detection(bands: tuple[BandEnergy | None, BandEnergy | None], line: Fa
     return ModeDetection(line.mode, f0, peaks[0].peak_hz, peaks[0].snr_db, tuple(peaks),
                          n_det, float('nan'), level, total, (), 0, note=note)
 
+
 RACES = ('outer', 'inner')
 
 

@@ -183,24 +183,12 @@ def _floor(freqs: np.ndarray, amp: np.ndarray, centre: float, exclude: float,
     return median_of_list(vals) if len(vals) >= 3 else float('nan')
 
 
-def median(vals: np.ndarray) -> float:
-    """``numpy.median`` of a short 1-D array, without its generic machinery (same value).
+def median_of_list(vals: list[float]) -> float:
+    """``numpy.median`` of a list of Python floats, sorting it in place (the same value).
 
     The middle of the sorted values, or the mean of the two middle ones (``(a + b) / 2``, as
-    ``numpy.median`` computes it); NaN if any value is NaN.
-    """
-    s = np.sort(vals)
-    h = s.size // 2
-    if s.size == 0 or math.isnan(s[-1]):
-        return float('nan')
-    return float(s[h]) if s.size % 2 else float((s[h - 1] + s[h]) / 2.0)
-
-
-def median_of_list(vals: list[float]) -> float:
-    """:func:`median` of a list of Python floats, sorting it in place (the same value).
-
-    For the few dozen values of a floor, a list costs less than an array; NaN if the list is
-    empty or holds a NaN.
+    ``numpy.median`` computes it). For the few dozen values of a floor, a list costs less than
+    an array; NaN if the list is empty or holds a NaN.
     """
     if not vals or (math.isnan(sum(vals)) and any(math.isnan(v) for v in vals)):
         return float('nan')
