@@ -27,7 +27,7 @@ from bearing_sim_ros.model.geometry import SKF_6205
 
 
 def median(vals):
-    """The floors' median before ``median_of_list`` (``numpy.median`` without its machinery)."""
+    """Return the floors' median as computed before ``median_of_list`` (as ``numpy.median``)."""
     s = np.sort(vals)
     h = s.size // 2
     if s.size == 0 or math.isnan(s[-1]):
