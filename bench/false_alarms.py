@@ -15,7 +15,10 @@ the largest band SNR of the ball mode's fundamental once its average was full (i
 and its best other harmonic in the average, minus the route's derived line threshold; > 0 means
 two lines passed, before any explaining away). Every number should be 0 for the alarms.
 
-    .venv/bin/python bench/false_alarms.py [--seconds 600] [--cwru ../shared/cwru]
+    .venv/bin/python bench/false_alarms.py [--seconds 600] [--cwru DIR]
+
+``--cwru`` defaults to ``$CWRU_DIR`` when set, else the excerpts in ``test/data`` (docs/DATASETS.md
+says where to get the full records).
 """
 
 from __future__ import annotations
@@ -168,7 +171,8 @@ def cwru_rows(directory: Path | None) -> list[str]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--seconds', type=float, default=600.0)
-    parser.add_argument('--cwru', type=Path, default=ROOT.parent / 'shared' / 'cwru')
+    parser.add_argument('--cwru', type=Path,
+                        default=os.environ.get('CWRU_DIR') or ROOT / 'test' / 'data')
     parser.add_argument('--skip-model', action='store_true')
     args = parser.parse_args()
     print(f'machine: {describe()}; {time.strftime("%Y-%m-%d %H:%M")}')

@@ -3,7 +3,8 @@
 """Does the simulated sensor look like the real rig? The model beside CWRU records.
 
 For every CWRU record found (``--cwru DIR``: the drive-end ``.mat`` files named as CWRU names
-them; default ``../shared/cwru`` when it exists, else the excerpts in ``test/data``) the model
+them; default ``$CWRU_DIR`` when set, else the excerpts in ``test/data``; docs/DATASETS.md says
+where to get the files) the model
 runs at the record's operating point and both signals go through one deliberately plain
 envelope analysis, written here and independent of ``bearing_sim_ros.dsp``:
 
@@ -144,10 +145,9 @@ def fmt(rms, kurt, crest, lines):
 
 
 def main() -> None:
-    default = ROOT.parent / 'shared' / 'cwru'
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument('--cwru', type=Path, default=default if default.is_dir()
-                        else ROOT / 'test' / 'data')
+    parser.add_argument('--cwru', type=Path,
+                        default=os.environ.get('CWRU_DIR') or ROOT / 'test' / 'data')
     parser.add_argument('--seconds', type=float, default=10.0)
     parser.add_argument('--healthy-seconds', type=float, default=60.0)
     parser.add_argument('--skip-healthy', action='store_true')

@@ -2,7 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 """``bearing-sim benchmark-cwru``: rows, totals, truth sources, same analysis as ``analyze``.
 
-Only the excerpts of test/data are used (a clone has no ../shared).
+Only the excerpts of test/data are used (a clone carries only these).
 """
 
 import json
