@@ -25,7 +25,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 import re
 
-import yaml
+from .interface.yamlfile import YamlFileError, load_yaml
 
 NAME = re.compile(r'[A-Za-z_][A-Za-z0-9_]*\Z')
 """One token of a ROS name (rcl's rule: no empty token, no leading digit, no wildcard)."""
@@ -66,16 +66,18 @@ def fleet_namespaces(path: str, node_name: str) -> list[str]:
     Raises
     ------
     FleetFileError
-        The file cannot be read, or an entry names a bearing twice or at the root
+        The file cannot be read, is not YAML, gives a key twice (naming its line: PyYAML
+        would keep the last), or an entry names a bearing twice or at the root
         (``/bearing_sim``: a fleet's bearings each need their own namespace).
     """
     try:
         with open(path, encoding='utf-8') as fh:
-            doc = yaml.safe_load(fh)
+            doc = load_yaml(fh)
     except (OSError, UnicodeDecodeError) as err:
         raise FleetFileError(f'{path}: cannot read the fleet file ({err})') from None
-    except yaml.YAMLError as err:
-        raise FleetFileError(f'{path}: not YAML ({" ".join(str(err).split())})') from None
+    except YamlFileError as err:
+        text = str(err) if 'given twice' in str(err) else f'not YAML ({err})'
+        raise FleetFileError(f'{path}: {text}') from None
     found: list[str] = []
     for tokens in _entries(doc):
         if not tokens or tokens[-1] != node_name or not all(NAME.match(t) for t in tokens):

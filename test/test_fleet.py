@@ -51,6 +51,10 @@ plant:
      '/a/bearing_sim is listed twice'),
     ('/**:\n  ros__parameters: {}\n', 'no "/<namespace>/bearing_sim" entry'),
     ('a: [1\n', 'not YAML'),
+    # PyYAML alone keeps the last of two equal keys: the first bearing would vanish.
+    ('/plant/a/bearing_sim:\n  ros__parameters: {}\n/plant/a/bearing_sim:\n'
+     '  ros__parameters: {radial_load: 900.0}\n',
+     "line 3: key '/plant/a/bearing_sim' is given twice"),
 ])
 def test_a_fleet_file_without_usable_bearings_is_one_line(tmp_path, text, fragment):
     with pytest.raises(FleetFileError) as err:

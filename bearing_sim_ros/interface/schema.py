@@ -370,22 +370,16 @@ def load_param_file(path, node: str, specs: Mapping[str, ParamSpec],
     ------
     ParameterError
         For an unknown name or a bad value (naming it); ``ValueError`` for a file that is not a
-        parameter file (not YAML, wrong layout, or no entry for ``node``).
+        parameter file (not YAML, a key given twice, wrong layout, or no entry for ``node``).
     """
-    import yaml
+    from .yamlfile import load_yaml
 
     with open(path, encoding='utf-8') as fh:
         try:
-            doc = yaml.safe_load(fh)
-        except yaml.YAMLError as err:
-            where = getattr(err, 'problem_mark', None)
-            line = f' (line {where.line + 1})' if where is not None else ''
-            problem = getattr(err, 'problem', None) or 'invalid syntax'
-            raise ValueError(f'not valid YAML{line}: {problem}') from None
+            # A key given twice is refused with its line (PyYAML alone keeps the last).
+            doc = load_yaml(fh)
         except UnicodeDecodeError:
             raise ValueError('not a text file') from None
-        except RecursionError:
-            raise ValueError('nested too deep to be a parameter file') from None
     if not isinstance(doc, dict):
         raise ValueError('not a ROS parameter file (expected "<node>: ros__parameters:")')
     flat: dict[str, Any] = {}
