@@ -322,6 +322,13 @@ def score_file(path: Path, listed: Truth | None, channel: str = 'DE', bearing: s
     except OfflineError as err:
         row.reason = str(err)
         return row
+    if not result.windows:
+        # No window, no verdict: scored, a fault record would count as wrong.
+        from .dsp.config import SPECS
+        window = dict(parameters or {}).get('window_s', SPECS['window_s'].default)
+        row.reason = (f'{path.name}: {rec.duration:g} s of samples, shorter than one analysis '
+                      f'window (window_s {window:g} s); nothing to score')
+        return row
     _fill_score(row, result, truth.fault)
     return row
 

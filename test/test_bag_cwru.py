@@ -103,7 +103,7 @@ def test_bad_files_give_clear_errors(tmp_path):
         'matrix.mat': ({'X105_DE_time': np.ones((10, 3)), 'X105RPM': 1797},
                        'numeric column vector'),
         'nan.mat': ({'X105_DE_time': np.array([[0.1], [np.nan]]), 'X105RPM': 1797},
-                    'non-finite samples'),
+                    'X105_DE_time holds 1 NaN or infinite values'),
         'two.mat': ({'X105_DE_time': de, 'X106_DE_time': de, 'X105RPM': 1797},
                     'several records'),
         'rpm0.mat': ({'X105_DE_time': de, 'X105RPM': 0}, 'rpm 0.0 .* out of range'),
@@ -155,3 +155,30 @@ def test_cdr_is_what_rclpy_reads_and_writes(ir_bag):
     assert len(first.data) == size + (-size % 4)  # stored as DDS delivers it: 4-byte padded
     np.testing.assert_array_equal(again.data, np.frombuffer(bytes(msg.data), np.uint8))
     assert stamp_ns(again.header.stamp) == 0 and again.header.frame_id == 'bearing_housing'
+
+
+@pytest.mark.parametrize('make, message', [
+    # Raw ADC counts are not g: a bag would read 2245 mm/s, zone D, from a healthy bearing.
+    (lambda x: (x * 3000).astype(np.int16), r'X105_DE_time holds int16 samples, not g'),
+    (lambda x: (x * 3000).astype(np.int64), r'X105_DE_time holds int64 samples, not g'),
+    # MATLAB logical (savemat writes a bool array as uint8 with the logical flag).
+    (lambda x: x > 0, r'X105_DE_time holds uint8 samples, not g'),
+    (lambda x: x[:1], r'X105_DE_time holds 1 samples, fewer than the 12000 \(1 s at 12000 '
+                      r'Hz\) of one analysis window'),
+    # What analyze refuses (|a| > 1e30 m/s^2) is refused before a bag is written.
+    (lambda x: x * 1e30, r'X105_DE_time: \|value\| .* exceeds 1e\+30 m/s\^2'),
+    # Finite as float64 g, infinite as the float32 m/s^2 the bag holds.
+    (lambda x: x * 1e300, r'X105_DE_time holds \d+ NaN or infinite values .*in m/s\^2'),
+])
+def test_samples_analyze_could_not_use_are_refused_at_import(tmp_path, capsys, make, message):
+    from bearing_sim_ros.cli import main
+
+    data = loadmat(IR)
+    mat = tmp_path / 'IR007_0.mat'
+    savemat(mat, {'X105_DE_time': make(data['X105_DE_time']), 'X105RPM': data['X105RPM']})
+    with pytest.raises(CwruError, match=message):
+        load_mat(mat)
+    assert main(['import-cwru', str(mat), '--out', str(tmp_path / 'bag')]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith('bearing-sim: error: ') and '\n' not in err, err
+    assert not (tmp_path / 'bag').exists()

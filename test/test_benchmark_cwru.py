@@ -204,3 +204,35 @@ def test_record_table_gives_fault_and_rate():
     assert truth_from_record('223').size_in == '0.021' and truth_from_record('223').load_hp \
         == '1'
     assert truth_from_record('999') is None
+
+
+def test_files_analyze_could_not_use_are_not_scored_rather_than_wrong(tmp_path):
+    import numpy as np
+    from scipy.io import loadmat, savemat
+
+    from bearing_sim_ros.cwru_benchmark import benchmark, totals
+
+    data = loadmat(DATA / 'IR007_0_excerpt.mat')
+    x, rpm = data['X105_DE_time'], data['X105RPM']
+    folder = tmp_path / 'cwru'
+    folder.mkdir()
+    odd = {'IR007_0.mat': (x * 3000).astype(np.int16), 'IR007_1.mat': x[:1],
+           'IR007_2.mat': x * 1e30, 'IR007_3.mat': x > 0}
+    for name, samples in odd.items():
+        savemat(folder / name, {'X105_DE_time': samples, 'X105RPM': rpm})
+    shutil.copy(DATA / 'IR007_0_excerpt.mat', folder / 'IR007_0_excerpt.mat')
+    rows = {r.file: r for r in benchmark(folder)}
+    reasons = {name: rows[name].reason for name in odd}
+    assert all(rows[name].result == 'not scored' for name in odd), reasons
+    assert 'holds int16 samples, not g' in reasons['IR007_0.mat']
+    assert 'fewer than the 12000' in reasons['IR007_1.mat']
+    assert 'exceeds 1e+30 m/s^2' in reasons['IR007_2.mat']
+    assert 'holds uint8 samples' in reasons['IR007_3.mat']
+    assert rows['IR007_0_excerpt.mat'].result == 'right'
+    assert totals(list(rows.values()))['scored'] == 1
+    # A record shorter than the window the parameters ask for has nothing to score either.
+    long = {r.file: r for r in benchmark(folder, parameters={'window_s': 10.0, 'hop_s': 5.0})}
+    assert long['IR007_0_excerpt.mat'].result == 'not scored'
+    assert long['IR007_0_excerpt.mat'].reason == (
+        'IR007_0_excerpt.mat: 6 s of samples, shorter than one analysis window (window_s 10 '
+        's); nothing to score')

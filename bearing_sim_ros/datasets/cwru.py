@@ -233,27 +233,55 @@ def load_mat(path: os.PathLike | str, channel: str = 'DE', record: str | int | N
         raise CwruError(f'{path} has no {channel} channel for record {rec} '
                         f'(X{rec}_{channel}_time); it has: {have}')
     variable = found[(rec, channel)]
-    accel = _samples(path, variable, data[variable])
-    rpm_value, rpm_source = _rpm(path, rec, rpm, rpm_vars, data)
     rate, rate_source = _rate(rec, sample_rate, path)
+    accel = _samples(path, variable, data[variable], rate)
+    rpm_value, rpm_source = _rpm(path, rec, rpm, rpm_vars, data)
     return CwruRecord(path=path, record=rec, channel=channel, variable=variable,
                       accel_g=accel, rpm=rpm_value, rpm_source=rpm_source,
                       sample_rate=rate, sample_rate_source=rate_source,
                       labels=labels_from_name(path.name))
 
 
-def _samples(path: Path, variable: str, value: Any) -> np.ndarray:
+def min_samples(sample_rate: int) -> int:
+    """Return the samples of one analysis window at ``sample_rate`` (the default window_s)."""
+    from ..dsp.config import SPECS
+    return int(round(SPECS['window_s'].default * sample_rate))
+
+
+def _samples(path: Path, variable: str, value: Any, sample_rate: int) -> np.ndarray:
+    """Return the channel as float64 g; refuse it unless ``analyze`` could use its bag.
+
+    Only floating-point data is g: integers are raw counts and a MATLAB logical (uint8) is
+    flags, so either would import as an acceleration of the wrong size without a word. The
+    values as the bag stores them (float32 m/s^2) pass the analyzer's own check
+    (:func:`~bearing_sim_ros.dsp.streaming.sample_problem`: finite, within its magnitude
+    limit), and there is at least one analysis window of them.
+    """
+    from ..dsp.streaming import sample_problem
+
     arr = np.asarray(value)
-    if arr.dtype.kind not in 'fiu' or arr.ndim > 2 or (arr.ndim == 2 and min(arr.shape) != 1):
+    if arr.dtype.kind in 'biu' and arr.ndim <= 2:
+        raise CwruError(f'{path}: {variable} holds {arr.dtype} samples, not g (raw counts or '
+                        'flags, whose unit the file does not give); convert them to g '
+                        '(counts / counts per g) and save them as double')
+    if arr.dtype.kind != 'f' or arr.ndim > 2 or (arr.ndim == 2 and min(arr.shape) != 1):
         raise CwruError(f'{path}: {variable} should be a numeric column vector, got an array '
                         f'of shape {arr.shape} and type {arr.dtype}')
     arr = arr.astype(np.float64).ravel()
     if arr.size == 0:
         raise CwruError(f'{path}: {variable} is empty')
-    bad = np.flatnonzero(~np.isfinite(arr))
-    if bad.size:
-        raise CwruError(f'{path}: {variable} has {bad.size} non-finite samples (first at '
-                        f'index {bad[0]})')
+    with np.errstate(over='ignore', invalid='ignore'):
+        stored = (arr * G).astype(np.float32)       # what write_bag writes
+    problem = sample_problem(stored, what=variable)
+    if problem:
+        where = '' if problem.startswith(variable) else f'{variable}: '
+        raise CwruError(f'{path}: {where}{problem} (in m/s^2, as the bag would store it; '
+                        'analyze refuses such samples)')
+    need = min_samples(sample_rate)
+    if arr.size < need:
+        raise CwruError(f'{path}: {variable} holds {arr.size} samples, fewer than the {need} '
+                        f'({need / sample_rate:g} s at {sample_rate} Hz) of one analysis '
+                        'window; nothing to analyze')
     return arr
 
 

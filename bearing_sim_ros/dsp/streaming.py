@@ -574,28 +574,10 @@ class StreamingAnalyzer:
             raise ValueError('samples: the batch is empty (N = 0)')
         if x.dtype.kind not in 'biuf':
             raise ValueError(f'samples: expected real numbers, got dtype {x.dtype}')
-        # Every field is checked, not only the analyzed one: a batch with NaN in accel_x is
-        # broken as a whole, whichever axis this analyzer reads.
-        finite = np.isfinite(arr)
-        if not np.all(finite):
-            names: tuple[str, ...]
-            if arr.ndim == 2 and arr.shape[1] == 2:
-                names, per_field = ('accel_x', 'accel_y'), np.sum(~finite, axis=0)
-            else:
-                names, per_field = ('samples',), [np.sum(~finite)]
-            counts = ', '.join(f'{int(c)} in {n}' for c, n in zip(per_field, names, strict=True)
-                               if c)
-            first = int(np.flatnonzero(~finite.reshape(finite.shape[0], -1).all(axis=1))[0])
-            raise ValueError(f'samples: the batch holds {int(np.sum(~finite))} NaN or infinite '
-                             f'values ({counts}; first at sample {first}); batch rejected, '
-                             'window untouched')
-        x = x.astype(float)
-        peak = float(np.max(np.abs(x)))
-        if peak > MAX_ABS_SAMPLE:
-            raise ValueError(f'samples: |value| {peak:g} exceeds {MAX_ABS_SAMPLE:g} m/s^2 '
-                             '(not an acceleration; its squared envelope would overflow); '
-                             'batch rejected, window untouched')
-        return x
+        problem = sample_problem(arr, x, 'the batch')
+        if problem:
+            raise ValueError(f'samples: {problem}; batch rejected, window untouched')
+        return x.astype(float)
 
     def push(self, samples: np.ndarray, stamp_ns: int, sample_rate: float,
              shaft_hz: float | None = None) -> PushResult:
@@ -785,6 +767,44 @@ CHANNEL_INDEX = {'x': 0, 'y': 1}
 MAX_ABS_SAMPLE = 1e30
 """Largest accepted |sample|, m/s^2: far above any sensor (float32 reaches 3.4e38), low
 enough that the squared envelope of a window cannot overflow to inf and poison the spectrum."""
+
+
+def sample_problem(arr: np.ndarray, analyzed: np.ndarray | None = None,
+                   what: str = 'the samples') -> str | None:
+    """Why the analyzer refuses these samples, or None: the one check of their values.
+
+    Refused: any NaN or infinite value in ``arr`` (every field, not only the analyzed one: a
+    batch with NaN in accel_x is broken as a whole), and an analyzed value (``analyzed``,
+    default ``arr``) beyond :data:`MAX_ABS_SAMPLE` m/s^2. ``import-cwru`` runs the same
+    check on the samples it would write, so it never writes a bag ``analyze`` refuses.
+
+    Parameters
+    ----------
+    arr : ndarray, shape (N,), (N, 1) or (N, 2)
+        Acceleration, m/s^2 (columns ``accel_x``, ``accel_y`` when two).
+    analyzed : ndarray, optional
+        The column the analysis reads.
+    what : str
+        What ``arr`` is, for the message (``'the batch'``, a file's variable).
+    """
+    finite = np.isfinite(arr)
+    if not np.all(finite):
+        names: tuple[str, ...]
+        if arr.ndim == 2 and arr.shape[1] == 2:
+            names, per_field = ('accel_x', 'accel_y'), np.sum(~finite, axis=0)
+        else:
+            names, per_field = ('samples',), [np.sum(~finite)]
+        counts = ', '.join(f'{int(c)} in {n}' for c, n in zip(per_field, names, strict=True)
+                           if c)
+        first = int(np.flatnonzero(~finite.reshape(finite.shape[0], -1).all(axis=1))[0])
+        return (f'{what} holds {int(np.sum(~finite))} NaN or infinite values ({counts}; '
+                f'first at sample {first})')
+    x = arr if analyzed is None else analyzed
+    peak = float(np.max(np.abs(x.astype(float)))) if x.size else 0.0
+    if peak > MAX_ABS_SAMPLE:
+        return (f'|value| {peak:g} exceeds {MAX_ABS_SAMPLE:g} m/s^2 (not an acceleration; its '
+                'squared envelope would overflow)')
+    return None
 
 
 def analyze_record(x: np.ndarray, sample_rate: float, shaft_hz: float | None,
