@@ -220,3 +220,31 @@ def test_reads_a_bag_written_by_another_rosbag2_writer(tmp_path):
         assert reader.topics[SPEED].type == 'std_msgs/msg/Float64'
         assert [m.data for m in reader.messages()] == [float64_cdr(float(k)) for k in range(20)]
     shutil.rmtree(path)
+
+
+def test_reindex_and_recover_say_what_is_wrong_with_the_path(tmp_path, capsys):
+    from bearing_sim_ros.bag.__main__ import main
+
+    bag = chunked_bag(tmp_path / 'b', batches=3)
+    single = bag / 'b_0.mcap'
+    # A single file: reindex rebuilds a folder's metadata.yaml; say what does a file's index.
+    with pytest.raises(BagFormatError, match=r'b_0.mcap is a single .mcap file, not a bag '
+                                             r'directory: .* bag recover .*b_0.mcap'):
+        reindex(single)
+    with pytest.raises(BagFormatError, match=r'nothing\S* does not exist$'):
+        reindex(tmp_path / 'nothing')
+    # metadata.yaml a directory is not a full disk: say so, before any file is rewritten.
+    cut = truncated_copy(chunked_bag(tmp_path / 'full'), tmp_path / 'cut', 5000)
+    (cut / 'metadata.yaml').mkdir()
+    before = (cut / 'cut_0.mcap').read_bytes()
+    for command in (recover, reindex):
+        with pytest.raises(BagFormatError, match=r'metadata.yaml is a directory, not a file; '
+                                                 f'move it away, then run: bearing-sim bag '
+                                                 f'{command.__name__} '):
+            command(cut)
+    assert (cut / 'cut_0.mcap').read_bytes() == before
+    for argv in (['reindex', str(single)], ['reindex', str(tmp_path / 'nothing')],
+                 ['recover', str(cut)], ['reindex', str(cut)]):
+        assert main(argv) == 2
+        err = capsys.readouterr().err.strip()
+        assert '\n' not in err and 'holds no .mcap' not in err and 'space' not in err, err

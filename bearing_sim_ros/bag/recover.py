@@ -456,6 +456,15 @@ def reindex(directory: Path) -> Path:
         If metadata.yaml cannot be written.
     """
     directory = Path(directory)
+    if directory.is_file():
+        # A bare .mcap has no metadata.yaml to rebuild; its own index is recover's business.
+        what = 'a single .mcap file' if directory.suffix == '.mcap' else 'a file'
+        raise BagFormatError(f'{directory} is {what}, not a bag directory: reindex rebuilds a '
+                             "bag directory's metadata.yaml; to check or rebuild this file's "
+                             f'index run: bearing-sim bag recover {directory}')
+    if not directory.exists():
+        raise BagFormatError(f'{directory} does not exist')
+    _check_metadata_target(directory)
     files = _mcap_files(directory)
     if not files:
         raise BagFormatError(f'{directory} holds no .mcap files')
@@ -465,6 +474,18 @@ def reindex(directory: Path) -> Path:
             what = 'not complete' if check is None else 'damaged'
             raise BagFormatError(f'{path} is {what}; run: bearing-sim bag recover {directory}')
     return _write_metadata_yaml(directory, files)
+
+
+def _check_metadata_target(directory: Path, command: str = 'reindex') -> None:
+    """Refuse a bag directory whose ``metadata.yaml`` cannot be replaced by a file.
+
+    A directory of that name makes the rename fail with EISDIR, which is no full disk: said
+    as what it is, before any file is rewritten.
+    """
+    target = Path(directory) / 'metadata.yaml'
+    if target.is_dir():
+        raise BagFormatError(f'{target} is a directory, not a file; move it away, then run: '
+                             f'bearing-sim bag {command} {directory}')
 
 
 def _write_metadata_yaml(directory: Path, files: Sequence[Path]) -> Path:
@@ -484,6 +505,7 @@ def _write_metadata_yaml(directory: Path, files: Sequence[Path]) -> Path:
             if name == RECORD_NAME:
                 custom.update(_custom_data(data))
     info = bag_info(entries, list(topics.values()), custom or None)
+    _check_metadata_target(directory)
     try:
         return write_metadata_yaml(directory, info)
     except OSError as err:
@@ -517,6 +539,7 @@ def recover(path: os.PathLike | str) -> RecoveryReport:
     if path.is_file():
         files = [path]
     elif path.is_dir():
+        _check_metadata_target(path, 'recover')
         files = _mcap_files(path)
         if not files:
             raise BagFormatError(f'{path} holds no .mcap files; nothing to recover')
