@@ -96,6 +96,7 @@ def analyzer_parameters(config: str | None, sets: Sequence[str]) -> dict:
     """
     from bearing_sim_ros.dsp import config as schema
     from bearing_sim_ros.interface.schema import load_param_file as read_params_file
+    from bearing_sim_ros.interface.schema import ros_node_parameter
     from bearing_sim_ros.offline import AnalysisParameters
 
     def check(values: Mapping) -> dict:
@@ -105,17 +106,27 @@ def analyzer_parameters(config: str | None, sets: Sequence[str]) -> dict:
                                                              ANALYZER_REFERENCE))
         return AnalysisParameters.check(values).given
 
+    def analysis_only(values: Mapping) -> dict:
+        # A node's file may set rclpy's own parameters; they mean nothing offline.
+        return {k: v for k, v in values.items() if not ros_node_parameter(k)}
+
     values = {}
     if config:
         try:
-            values.update(read_params_file(_resolve_config(config), 'envelope_analyzer',
-                                           schema.SPECS, check, flat_ok=True))
+            read = read_params_file(_resolve_config(config), 'envelope_analyzer', schema.SPECS,
+                                    lambda v: check(analysis_only(v)), flat_ok=True)
+            values.update(analysis_only(read))
         except FileNotFoundError:
             raise CliError(f'--config {config}: no such file') from None
         except IsADirectoryError:
             raise CliError(f'--config {config}: is a directory, not a parameter file') from None
         except (ValueError, ParameterError) as err:
             raise CliError(f'--config {config}: {err}') from None
+        ignored = list(dict.fromkeys('qos_overrides.*' if k.startswith('qos_overrides.') else k
+                                     for k in read if ros_node_parameter(k)))
+        if ignored:
+            print(f'bearing-sim: note: --config {config}: ignoring {", ".join(ignored)} (ROS '
+                  'node parameters; offline analysis has no use for them)', file=sys.stderr)
     values.update(parse_set(sets, schema.SPECS, ANALYZER_REFERENCE, 'prewhiten=false'))
     try:
         return check(values)

@@ -419,3 +419,28 @@ def test_help_of_every_subcommand():
     for command in ('simulate', 'import-cwru', 'analyze', 'benchmark-cwru', 'reproduce'):
         out = bearing_sim(command, '--help')
         assert out.returncode == 0 and 'usage: bearing-sim ' + command in out.stdout
+
+
+def test_analyze_config_ignores_ros_node_parameters_with_a_note(cwru_bag, tmp_path, capsys):
+    # docs/NODES.md's analyzer file (qos_overrides) plus use_sim_time: rclpy's parameters,
+    # which an offline analysis has no use for, are named once and ignored; a truly
+    # unknown one is still refused.
+    import json
+
+    from bearing_sim_ros.cli import main
+
+    config = tmp_path / 'analyzer.yaml'
+    config.write_text('/**/envelope_analyzer:\n  ros__parameters:\n    use_sim_time: true\n'
+                      '    prewhiten: false\n    qos_overrides:\n'
+                      '      /line3/pump7/vibration/accel:\n'
+                      '        subscription: {reliability: best_effort, history: keep_last, '
+                      'depth: 200}\n')
+    assert main(['analyze', str(cwru_bag), '--config', str(config), '--json']) == 0
+    out, err = capsys.readouterr()
+    assert json.loads(out)['parameters'] == {'prewhiten': False}
+    assert err.strip() == (f'bearing-sim: note: --config {config}: ignoring use_sim_time, '
+                           'qos_overrides.* (ROS node parameters; offline analysis has no use '
+                           'for them)'), err
+    config.write_text('use_sim_time: true\nqos_overridez: 1\n')
+    assert main(['analyze', str(cwru_bag), '--config', str(config)]) == 2
+    assert 'qos_overridez: unknown parameter' in capsys.readouterr().err

@@ -348,6 +348,18 @@ def node_key_matches(key: str, node: str) -> bool:
     return fnmatch.fnmatchcase(node, last)
 
 
+ROS_NODE_PARAMETERS = ('use_sim_time', 'start_type_description_service')
+"""Parameters rclpy declares on every node (and ``qos_overrides.*`` of QoS overriding)."""
+
+
+def ros_node_parameter(name: str) -> bool:
+    """Whether ``name`` is rclpy's own (:data:`ROS_NODE_PARAMETERS`, ``qos_overrides.*``).
+
+    A parameter file written for a node may set them; no schema of the package owns them.
+    """
+    return name in ROS_NODE_PARAMETERS or name.startswith('qos_overrides.')
+
+
 MAX_NESTING = 8
 """Deepest nesting a parameter file may use (our names have at most two dots)."""
 

@@ -15,7 +15,7 @@ from rclpy.exceptions import ParameterException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from bearing_sim_ros.interface.schema import ParameterError, ParamSpec
+from bearing_sim_ros.interface.schema import ROS_NODE_PARAMETERS, ParameterError, ParamSpec
 
 
 class NodeParameterError(Exception):
@@ -88,7 +88,7 @@ def declare(node: Node, spec: ParamSpec, read_only: bool = False,
                            f'({spec.range_text()}): {reason}') from None
 
 
-ROS_OWN_PARAMETERS = ('use_sim_time', 'start_type_description_service')
+ROS_OWN_PARAMETERS = ROS_NODE_PARAMETERS
 """Parameters rclpy declares on every node (and ``qos_overrides.*`` of QoS overriding)."""
 
 
