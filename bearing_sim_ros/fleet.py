@@ -76,8 +76,7 @@ def fleet_namespaces(path: str, node_name: str) -> list[str]:
     except (OSError, UnicodeDecodeError) as err:
         raise FleetFileError(f'{path}: cannot read the fleet file ({err})') from None
     except YamlFileError as err:
-        text = str(err) if 'given twice' in str(err) else f'not YAML ({err})'
-        raise FleetFileError(f'{path}: {text}') from None
+        raise FleetFileError(f'{path}: {err}') from None
     found: list[str] = []
     for tokens in _entries(doc):
         if not tokens or tokens[-1] != node_name or not all(NAME.match(t) for t in tokens):

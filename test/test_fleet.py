@@ -50,7 +50,7 @@ plant:
     ('/a/bearing_sim:\n  ros__parameters: {}\na:\n  bearing_sim:\n    ros__parameters: {}\n',
      '/a/bearing_sim is listed twice'),
     ('/**:\n  ros__parameters: {}\n', 'no "/<namespace>/bearing_sim" entry'),
-    ('a: [1\n', 'not YAML'),
+    ('a: [1\n', 'not valid YAML (line 2)'),
     # PyYAML alone keeps the last of two equal keys: the first bearing would vanish.
     ('/plant/a/bearing_sim:\n  ros__parameters: {}\n/plant/a/bearing_sim:\n'
      '  ros__parameters: {radial_load: 900.0}\n',
