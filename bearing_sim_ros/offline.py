@@ -821,4 +821,10 @@ class _StreamAnalysis:
             result.levels = self.analyzer.levels
         if result.shaft_hz is None and last_shaft_hz is not None:
             result.shaft_hz = last_shaft_hz
+        if not result.windows and self.config is not None:
+            # Every mode still reads OK (nothing was raised); say why it is no verdict.
+            got = sum(len(x) for _, x in result.batches) / result.sample_rate
+            result.notes.append(f'no analysis window: the stream holds {got:g} s of signal, '
+                                f'one window needs {self.config.window_s:g} s (window_s); '
+                                'the verdict is unknown')
         return result

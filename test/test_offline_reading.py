@@ -101,3 +101,15 @@ def test_the_rate_from_stamps_holds_the_first_batch_and_needs_increasing_stamps(
     stuck.feed(points, 5, None)
     with pytest.raises(OfflineError, match='bag: /vibration/accel stamps do not increase'):
         stuck.feed(points, 5, None)
+
+
+def test_a_stream_shorter_than_one_window_says_it_has_no_verdict(tmp_path):
+    """0.5 s of signal against 1 s windows: the verdict is unknown and a note says why."""
+    from bearing_sim_ros.offline import simulate_bag
+    path = str(tmp_path / 'short')
+    simulate_bag({'defect.location': 'outer'}, 0.5, path, start_ns=T0, record_time_ns=T0)
+    (result,) = analyze_bag_streams(path)
+    summary = result.to_json()
+    assert summary['windows'] == 0 and summary['verdict'] == 'unknown'
+    assert any('no analysis window' in n and '0.5 s' in n and 'window_s' in n
+               for n in summary['notes']), summary['notes']
