@@ -26,7 +26,8 @@
 
   <!-- rosdep keys (rosdep/python.yaml); copies in test/data/rosdistro/. The Python `mcap`,
        `dask`/`distributed` (bearing-sim dataset) and `pyarrow` (its Parquet manifest)
-       libraries have no rosdep key: install them with pip at the versions pinned in
+       libraries have no rosdep key, and `plotly` (bearing-sim report) is not declared either
+       (its key was not looked up): install them with pip at the versions pinned in
        requirements.txt (docs/ROS.md). -->
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>

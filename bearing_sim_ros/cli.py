@@ -7,6 +7,7 @@
     bearing-sim simulate [--config FILE] [--set ...] --duration S --out BAG
     bearing-sim import-cwru FILE.mat --out BAG [--channel DE|FE|BA] [--rpm R] [--bearing 6203]
     bearing-sim analyze BAG [--config FILE] [--set key=value ...] [--json] [--plot FILE.png]
+    bearing-sim report BAG|DIR --out REPORT.html [--config FILE] [--set key=value ...]
     bearing-sim benchmark-cwru DIR [--config FILE] [--set ...] [--channel DE|FE|BA]
                                [--bearing 6205|6203] [--sample-rate HZ] [--json]
     bearing-sim reproduce --out DIR [--quick]
@@ -427,6 +428,34 @@ def cmd_analyze(args) -> int:
     return 0
 
 
+def cmd_report(args) -> int:
+    """Write one self-contained HTML page (Plotly figures) of a bag or a folder of bags.
+
+    Per stream: the verdict table beside the bag's ground truth, the waveform, the spectrum
+    with the demodulation band, the envelope spectrum with the fault families, the kurtogram, a
+    spectrogram, the overall level against the ISO 20816-3 zones and its ALERT line, the SNR
+    of each mode over time (docs/CLI.md). Exit 2 when a bag could not be analyzed (in a folder:
+    after writing the page, whose section for that bag says why).
+    """
+    from bearing_sim_ros.report import ReportError, write_report
+
+    if not args.out.lower().endswith(('.html', '.htm')):
+        raise CliError(f'--out {args.out}: the report is an HTML page; give a .html file name')
+    _creatable_parent(args.out, '--out')
+    parameters = analyzer_parameters(args.config, args.set)
+    try:
+        summary = write_report(args.path, args.out, parameters, progress=Progress('report'))
+    except ReportError as err:
+        raise CliError(str(err)) from None
+    print(f'report: {args.out} ({summary.bytes / 1e6:.1f} MB, '
+          f'{sum(not s.error for s in summary.sections)} stream(s))')
+    if summary.failed:
+        raise CliError(f'{len(summary.failed)} of {len(summary.sections)} bags not analyzed '
+                       f'(their sections say why): {summary.failed[0][0]}: '
+                       f'{summary.failed[0][1]}')
+    return 0
+
+
 def _yaml_scalar(value) -> str:
     """Write a parameter value as ``--set`` takes it (``false``, ``2.0``, ``fixed``)."""
     return str(value).lower() if isinstance(value, bool) else str(value)
@@ -667,6 +696,15 @@ def build_parser() -> argparse.ArgumentParser:
     ana.add_argument('--plot', metavar='FILE.png', help='waveform, spectrum, envelope '
                      'spectrum with fault lines, alarm levels over time')
     ana.set_defaults(func=cmd_analyze)
+
+    rpt = sub.add_parser('report', help='one self-contained HTML page of a bag or a folder of '
+                         'bags: verdicts, spectra, kurtogram, trends',
+                         description=cmd_report.__doc__)
+    rpt.add_argument('path', metavar='BAG|DIR', help='a bag, or a folder of bags (a section per '
+                     'bag, or per stream of a multi-stream bag)')
+    rpt.add_argument('--out', required=True, metavar='REPORT.html', help='the page to write')
+    _add_analyzer_arguments(rpt)
+    rpt.set_defaults(func=cmd_report)
 
     from bearing_sim_ros.datasets.cwru import BEARINGS, CHANNELS
     ben = sub.add_parser('benchmark-cwru', help='score the analyzer on every CWRU .mat file of '

@@ -62,6 +62,9 @@ NO_KEY_IMPORTS = {
     'dask': 'pip install "dask[distributed]==2026.11.0" (the requirements.txt pins)',
     'distributed': 'installed by pip with dask[distributed]',
     'pyarrow': 'pip install pyarrow==26.0.1 (the requirements.txt pin)',
+    # bearing-sim report (issue 27). Whether rosdistro has a python3-plotly key was not
+    # checked against its python.yaml (the excerpt in test/data/rosdistro/ does not hold it).
+    'plotly': 'pip install plotly==7.2.0 (the requirements.txt pin)',
 }
 MCAP_PIN = 'mcap==1.6.0'
 # Keys for test-only tools: they must be test_depend, never exec/build dependencies.
