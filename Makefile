@@ -1,6 +1,7 @@
 # bearing_sim_ros: two entry points for a fresh machine with Python 3.11, git and make.
 #   make demo   set up .venv (once) and run the demo
-#   make test   set up .venv (once) and run lint + the whole test suite
+#   make test   set up .venv (once) and run lint + the whole test suite (installs Debian's
+#               chromium first when it is missing and apt-get runs as root: browser test)
 #   make check  the fast loop: ruff, mypy and the tests that need no ROS and are not slow
 # The venv is project-local and reused: it is rebuilt only when requirements.txt or the
 # package metadata change (the stamp file below records the last successful install).
@@ -31,6 +32,12 @@ demo: $(STAMP)
 	$(BIN)/bearing-sim run $(DEMO_ARGS)
 
 test: $(STAMP)
+	@# test_report.py renders the report page in headless Chromium (Debian's chromium package).
+	@if [ -x /usr/bin/chromium ]; then :; \
+	elif command -v apt-get >/dev/null && [ "$$(id -u)" = 0 ]; then \
+		echo 'make test: installing chromium (apt-get) for the browser test of bearing-sim report'; \
+		apt-get update -q && apt-get install -y -q chromium; \
+	else echo 'make test: no /usr/bin/chromium and no apt-get as root: the browser test of bearing-sim report will be skipped'; fi
 	$(BIN)/python -m pytest
 
 # ruff and mypy run first (test_lint.py's copies of them are left out of the pytest run).

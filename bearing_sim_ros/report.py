@@ -395,7 +395,7 @@ def spectrum_figure(block: np.ndarray, sample_rate: float, band, t_end: float) -
     return _figure(data, _layout(
         f'Spectrum of the window ending at {t_end:g} s (0 – {sample_rate / 2:g} Hz; the '
         'resonance is the hump the band sits on)', 'frequency [Hz]',
-        'amplitude [m/s²] (log)', yaxis={'type': 'log'},
+        'amplitude [m/s²] (log)', yaxis={'type': 'log', 'exponentformat': 'power'},
         xaxis={'range': [0, sample_rate / 2]}, shapes=shapes))
 
 
@@ -408,7 +408,7 @@ def family_markers(geometry, shaft_hz: float, fmax_hz: float, top: float) -> lis
     """
     from .dsp.frequencies import fault_lines
 
-    def trace(name, freqs, colour, dash, family, width=1.2, show=True):
+    def trace(name, freqs, colour, dash, family, width=1.2, opacity=0.9):
         freqs = [f for f in freqs if 0 < f <= fmax_hz]
         xs: list = []
         ys: list = []
@@ -416,8 +416,8 @@ def family_markers(geometry, shaft_hz: float, fmax_hz: float, top: float) -> lis
             xs += [round(f, 3), round(f, 3), None]
             ys += [0.0, top, None]
         return {'type': 'scatter', 'mode': 'lines', 'x': xs, 'y': ys, 'name': name,
-                'legendgroup': family, 'hoverinfo': 'x+name', 'visible': True if show
-                else 'legendonly', 'line': {'color': colour, 'dash': dash, 'width': width},
+                'legendgroup': family, 'hoverinfo': 'x+name', 'opacity': opacity,
+                'line': {'color': colour, 'dash': dash, 'width': width},
                 'meta': {'family': family, 'freqs_hz': [round(f, 3) for f in freqs]}}
 
     lines = fault_lines(geometry, shaft_hz)
@@ -433,7 +433,7 @@ def family_markers(geometry, shaft_hz: float, fmax_hz: float, top: float) -> lis
             what = '±1× shaft' if mode == 'inner' else '±FTF'
             out.append(trace(f'{MODE_NAMES[mode]} {what} ({s:.2f} Hz) sidebands',
                              [h + d for h in harmonics for d in (-s, s)], MODE_COLOURS[mode],
-                             'dot', f'{mode} sidebands', 1.0))
+                             'dot', f'{mode} sidebands', 1.0, 0.5))
     return out
 
 
@@ -471,7 +471,8 @@ def envelope_figure(result: BagAnalysis, window, t_end: float) -> dict:
     return _figure(data, _layout(
         f'Envelope spectrum, window ending at {t_end:g} s, with the fault families',
         'envelope frequency [Hz]', 'squared-envelope amplitude [(m/s²)²]', height=480,
-        yaxis={'range': [0, top]}, shapes=shapes, annotations=annotations))
+        yaxis={'range': [0, top], 'exponentformat': 'e'}, shapes=shapes,
+        annotations=annotations))
 
 
 def kurtogram_figure(block: np.ndarray, sample_rate: float, config, band,
@@ -655,6 +656,7 @@ th { background: #f2f2f2; }
 
 RENDER_JS = """
 (function () {
+  var t0 = performance.now();
   var specs = document.querySelectorAll('script.bearing-figure');
   var jobs = [];
   specs.forEach(function (s) {
@@ -663,6 +665,8 @@ RENDER_JS = """
                              {responsive: true, displaylogo: false}));
   });
   Promise.all(jobs).then(function () {
+    // How long plotly took to draw the page, ms (the measured render time in docs/CLI.md).
+    document.body.setAttribute('data-render-ms', String(Math.round(performance.now() - t0)));
     document.body.setAttribute('data-rendered', String(jobs.length));
   }, function (err) { console.error('bearing-sim report: a figure failed: ' + err); });
 })();
