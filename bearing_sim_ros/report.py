@@ -146,7 +146,7 @@ def write_report(path: str, out: str, parameters: Mapping[str, Any] | None = Non
             if progress is not None:
                 progress((k + f) / len(bags))
         try:
-            sections.extend(bag_sections(bag, parameters, step))
+            sections.extend(bag_sections(bag, parameters, step, first=len(sections)))
         except OfflineError as err:
             if len(bags) == 1:
                 raise ReportError(str(err)) from None
@@ -162,8 +162,12 @@ def write_report(path: str, out: str, parameters: Mapping[str, Any] | None = Non
 
 
 def bag_sections(bag: str, parameters: Mapping[str, Any] | None = None,
-                 progress: Callable[[float], None] | None = None) -> list[Section]:
-    """Analyze every stream of one bag and return a section per stream."""
+                 progress: Callable[[float], None] | None = None,
+                 first: int = 0) -> list[Section]:
+    """Analyze every stream of one bag and return a section per stream.
+
+    ``first`` is the page's number of the first one (its figures' element ids: ``s3-level``).
+    """
     from .offline import analyze_bag_streams, read_bag_streams
 
     results = analyze_bag_streams(bag, progress, parameters=parameters)
@@ -176,7 +180,8 @@ def bag_sections(bag: str, parameters: Mapping[str, Any] | None = None,
         if result.sample_rate:
             config = opened.settings.config(opened.bearing, result.sample_rate)
         title = name if len(results) == 1 else f'{name} {result.namespace}'
-        sections.append(stream_section(title, bag, result, config, truth, prefix=f's{k}'))
+        sections.append(stream_section(title, bag, result, config, truth,
+                                       prefix=f's{first + k}'))
     return sections
 
 

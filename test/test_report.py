@@ -238,6 +238,45 @@ def test_folder_with_a_damaged_bag_reports_the_others_and_exits_2(demo, tmp_path
     assert sections[0]['verdict'] == 'outer' and sections[1]['error']
 
 
+def test_a_section_per_stream_of_a_multi_stream_bag_and_per_bag_of_a_folder(demo, tmp_path):
+    from bag_helpers import float64_cdr
+
+    from bearing_sim_ros.bag.writer import BagWriter
+    from bearing_sim_ros.model import BearingSimulator
+    from bearing_sim_ros.simstream import CdrEncoder, next_batch
+
+    folder = tmp_path / 'plant'
+    folder.mkdir()
+    shutil.copytree(demo['bag'], folder / 'a_demo')
+    streams = {'/line1/pump1': OUTER, '/line1/pump2': {'shaft_speed_rpm': 3000.0}}
+    sims = {ns: BearingSimulator(p) for ns, p in streams.items()}
+    encoder = CdrEncoder('bearing_housing')
+    with BagWriter(folder / 'b_two_pumps') as bag:      # no metadata records: no ground truth
+        for ns in streams:
+            bag.add_topic(f'{ns}/vibration/accel', 'sensor_msgs/msg/PointCloud2')
+            bag.add_topic(f'{ns}/vibration/shaft_speed', 'std_msgs/msg/Float64')
+        for _ in range(30):
+            for ns, params in streams.items():
+                batch = next_batch(sims[ns], 1200, 1_700_000_000 * 10**9)
+                rad_s = params['shaft_speed_rpm'] * 2 * math.pi / 60
+                bag.write(f'{ns}/vibration/shaft_speed', float64_cdr(rad_s),
+                          log_time=batch.stamp_ns)
+                bag.write(f'{ns}/vibration/accel', encoder.encode(batch)['vibration/accel'],
+                          log_time=batch.stamp_ns)
+    page = tmp_path / 'plant.html'
+    summary = write_report(str(folder), str(page))
+    assert summary.failed == []
+    text = page.read_text(encoding='utf-8')
+    sections = report_data(text)
+    assert [(s['title'], s['verdict']) for s in sections] == [
+        ('a_demo', 'outer'), ('b_two_pumps /line1/pump1', 'outer'),
+        ('b_two_pumps /line1/pump2', 'healthy')]
+    assert sections[1]['ground_truth'] == {} and 'none recorded' in text
+    ids = [fid for s in sections for fid in s['figures']]
+    assert len(ids) == 3 * FIGURES and len(set(ids)) == len(ids)    # one element id each
+    assert sorted(figures(text)) == sorted(ids)
+
+
 # -- in a real browser ---------------------------------------------------------------------------
 
 @pytest.fixture(scope='module')
