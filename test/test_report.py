@@ -211,15 +211,26 @@ def test_cli_report_writes_the_page(demo, tmp_path, capsys):
     (['{bag}', '--out', '{tmp}/x.png'], 'give a .html file name'),
     (['{tmp}', '--out', '{tmp}/x.html'], 'holds no bag'),
     (['{bag}', '--out', '{tmp}/x.html', '--set', 'nope=1'], 'nope'),
+    (['{junk}', '--out', '{tmp}/x.html'], 'not a readable bag'),
 ])
 def test_cli_refusals_are_one_line_exit_2(demo, tmp_path, capsys, args, message):
     empty = tmp_path / 'empty'
     empty.mkdir()
-    args = [a.format(bag=demo['bag'], tmp=empty) for a in args]
+    junk = tmp_path / 'junk.mcap'
+    junk.write_bytes(b'this is not a bag' * 100)
+    args = [a.format(bag=demo['bag'], tmp=empty, junk=junk) for a in args]
     assert main(['report', *args]) == 2
     err = capsys.readouterr().err
     assert err.count('\n') == 1 and err.startswith('bearing-sim: error: ') and message in err
     assert not (empty / 'x.html').exists()
+
+
+def test_report_has_help(capsys):
+    with pytest.raises(SystemExit) as done:
+        main(['report', '--help'])
+    assert done.value.code == 0
+    out = capsys.readouterr().out
+    assert 'usage: bearing-sim report' in out and '--out REPORT.html' in out
 
 
 def test_folder_with_a_damaged_bag_reports_the_others_and_exits_2(demo, tmp_path, capsys):
