@@ -76,12 +76,13 @@ def render(chromium: str, page: str, workdir: str) -> Rendered:
 
 def non_white_fraction(png: str) -> tuple[float, int]:
     """Fraction of pixels that are not (near) white, and the number of distinct colours."""
+    # matplotlib's reader (Pillow underneath, a dependency of matplotlib: no key of its own).
+    from matplotlib import image
     import numpy as np
-    from PIL import Image
 
-    with Image.open(png) as im:
-        rgb = np.asarray(im.convert('RGB'))
-    flat = rgb.reshape(-1, 3)
+    pixels = image.imread(png)
+    rgb = pixels if pixels.dtype == np.uint8 else np.round(pixels * 255).astype(np.uint8)
+    flat = rgb[..., :3].reshape(-1, 3)
     colours = len(np.unique(flat.astype(np.uint32) @ np.array([1 << 16, 1 << 8, 1],
                                                                 dtype=np.uint32)))
     return float(np.mean(flat.min(axis=1) < 235)), colours
