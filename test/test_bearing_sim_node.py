@@ -238,6 +238,24 @@ def test_bad_startup_parameter_exits_2_with_one_line(processes, arg, fragment):
     assert len([line for line in log.splitlines() if 'invalid parameter' in line]) == 1, log
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize('arg, fragment', [
+    ('qos_overrides./vibration/accel.publisher.reliability:=5',
+     "qos_overrides./vibration/accel.publisher.reliability: 5 is not one of 'reliable'"),
+    ('qos_overrides./vibration/accel.publisher.depth:=-3',
+     'qos_overrides./vibration/accel.publisher.depth: -3 is out of range: int in '
+     '[1, 2147483647]'),
+])
+def test_a_bad_qos_override_exits_2_with_one_line(processes, arg, fragment):
+    """Issue 24 #3, #12: an integer policy was a traceback (exit 1), depth -3 an rcutils dump."""
+    proc = start_sim(processes, '-p', arg)
+    assert proc.wait(timeout=60) == 2
+    log = processes.log_of(proc)
+    assert fragment in log, log
+    assert 'Traceback' not in log and 'rcutils' not in log and 'error state' not in log, log
+    assert len([line for line in log.splitlines() if 'invalid parameter' in line]) == 1, log
+
+
 def test_edges_of_the_ranges_run_live_and_at_start_up(ros, processes):
     """Issue 16 #1: radial_load 12 N live and 3 balls killed the sim (ZeroDivisionError)."""
     proc = start_sim(processes, '-p', 'bearing.ball_count:=3', '-p', 'radial_load:=800',

@@ -255,6 +255,40 @@ def test_a_bad_fleet_file_exits_2_with_one_line(processes, tmp_path, text, fragm
     assert len([line for line in log.splitlines() if fragment in line]) == 1, log
 
 
+BAD_QOS_FLEET = """\
+/a/{node}:
+  ros__parameters: {{}}
+/b/{node}:
+  ros__parameters:
+    qos_overrides:
+      /b/vibration/accel:
+        {entity}: {{reliability: 5}}
+"""
+
+
+@pytest.mark.ros
+@pytest.mark.slow
+@pytest.mark.parametrize('executable, node, entity', [
+    ('bearing_fleet', 'bearing_sim', 'publisher'),
+    ('analyzer_fleet', 'envelope_analyzer', 'subscription')])
+def test_an_integer_qos_override_refuses_the_whole_fleet_in_one_line(processes, tmp_path,
+                                                                      executable, node, entity):
+    """Issue 24 #3: one bearing's ``reliability: 5`` was a traceback that took the fleet down.
+
+    The fleet does not start half: the file is refused at start-up, naming the namespace and
+    the parameter, exit status 2.
+    """
+    path = write(tmp_path, BAD_QOS_FLEET.format(node=node, entity=entity))
+    proc = start_fleet(processes, path, executable)
+    assert proc.wait(timeout=60) == 2
+    log = processes.log_of(proc)
+    fragment = (f'/b/{node}: invalid parameter qos_overrides./b/vibration/accel.{entity}.'
+                "reliability: 5 is not one of 'reliable', 'best_effort'")
+    assert 'Traceback' not in log, log
+    assert len([line for line in log.splitlines() if fragment in line]) == 1, log
+    assert 'stopped after' not in log, log      # no bearing ran
+
+
 def test_bad_threads_argument_is_one_line(processes, tmp_path):
     proc = processes.start_python(['-m', 'bearing_sim_ros.nodes.bearing_fleet', '--threads',
                                    '-3'], name='threads')

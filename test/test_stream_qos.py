@@ -113,3 +113,57 @@ def test_a_bad_override_is_one_line(ros):
         analyzer(ros, **{ACCEL_OVERRIDE: 'sometimes'})
     text = str(err.value)
     assert '\n' not in text and 'vibration/accel' in text and 'sometimes' in text, text
+
+
+# Issue 24 #3 and #12: an override of the wrong type or out of range was a traceback
+# (InvalidParameterTypeException, exit 1), an rcutils error-state dump, or, for depth 0, taken
+# silently as the system default. Each is one line naming the parameter and what it takes.
+ACCEL_PUB = f'qos_overrides.{NS}/vibration/accel.publisher'
+ACCEL_SUB = f'qos_overrides.{NS}/vibration/accel.subscription'
+BAD_OVERRIDES = [
+    ('reliability', 5, "5 is not one of 'reliable', 'best_effort'"),
+    ('reliability', 'bogus', "'bogus' is not one of 'reliable', 'best_effort'"),
+    ('reliability', 'unknown', "'unknown' is not one of"),
+    ('history', 3, "3 is not one of 'keep_last', 'keep_all'"),
+    ('depth', -3, '-3 is out of range: int in [1, 2147483647]'),
+    ('depth', 0, '0 is out of range: int in [1, 2147483647]'),
+    ('depth', 2**31, '2147483648 is out of range: int in [1, 2147483647]'),
+    ('depth', 'ten', "'ten' is not an integer"),
+    ('depth', 10.0, '10.0 is not an integer'),
+    ('durability', 'transient_local', 'durability cannot be overridden (history, depth, '
+                                      'reliability can)'),
+]
+
+
+def bearing_sim(ros, **overrides):
+    from bearing_sim_ros.nodes.bearing_sim import BearingSimNode
+    return ros.add(BearingSimNode(
+        context=ros.context, namespace=NS, paced=False,
+        parameter_overrides=[Parameter(k, value=v) for k, v in overrides.items()]))
+
+
+@pytest.mark.parametrize('make, prefix', [(bearing_sim, ACCEL_PUB), (analyzer, ACCEL_SUB)],
+                         ids=['bearing_sim', 'envelope_analyzer'])
+@pytest.mark.parametrize('policy, value, expected', BAD_OVERRIDES,
+                         ids=[f'{p}={v!r}' for p, v, _ in BAD_OVERRIDES])
+def test_a_bad_override_names_the_parameter_and_what_it_takes(ros, make, prefix, policy, value,
+                                                               expected):
+    from bearing_sim_ros.nodes.descriptors import NodeParameterError
+    # The analyzer subscribes keep-all, where a depth is not used: the depths are keep-last's.
+    history = {f'{prefix}.history': 'keep_last'} if policy == 'depth' else {}
+    with pytest.raises(NodeParameterError) as err:
+        make(ros, **{f'{prefix}.{policy}': value}, **history)
+    text = str(err.value)
+    assert '\n' not in text, text
+    assert text.startswith(('bearing_sim: ', 'envelope_analyzer: ')), text
+    assert f'invalid parameter {prefix}.{policy}: {expected}' in text, text
+
+
+def test_a_depth_with_keep_all_is_not_used_and_may_be_0(ros):
+    """With history keep_all DDS keeps every sample: the depth is taken as given, unused."""
+    node = analyzer(ros, **{f'{ACCEL_SUB}.history': 'keep_all', f'{ACCEL_SUB}.depth': 0})
+    profile = node._accel_sub.qos_profile
+    assert (profile.history, profile.depth) == (HistoryPolicy.KEEP_ALL, 0)
+    with pytest.raises(Exception, match=r'depth: -3 is out of range: int in \[0, 2147483647\] '
+                                        r'\(with history keep_all'):
+        analyzer(ros, **{f'{ACCEL_SUB}.history': 'keep_all', f'{ACCEL_SUB}.depth': -3})

@@ -12,6 +12,9 @@ rosbag2's recorder adapts to the offered QoS; a user's ``qos_overrides`` pin the
 
 Every stream publisher and subscription takes ``qos_overrides.<topic>.<publisher|subscription>.
 {history,depth,reliability}`` from a params file (rclpy's ``QoSOverridingOptions``).
+:func:`check_overrides` refuses a bad one in one line before rclpy sees it: rclpy raises
+``InvalidParameterTypeException`` for a number where a policy name goes, and rcl dumps its
+error state for a negative depth.
 """
 
 from __future__ import annotations
@@ -21,7 +24,9 @@ import copy
 from typing import Any
 
 from rclpy.event_handler import QoSRequestedIncompatibleQoSInfo, SubscriptionEventCallbacks
+from rclpy.exceptions import ParameterException
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from rclpy.qos import (
     DurabilityPolicy,
     HistoryPolicy,
@@ -47,20 +52,94 @@ def overridable() -> QoSOverridingOptions:
     return QoSOverridingOptions.with_default_policies()
 
 
+POLICY_NAMES = {'history': ('keep_last', 'keep_all', 'system_default'),
+                'reliability': ('reliable', 'best_effort', 'system_default', 'best_available')}
+"""The values a ``qos_overrides`` policy takes (rclpy's enum names, in any case)."""
+
+MAX_DEPTH = 2**31 - 1
+"""Largest history depth: DDS holds it in a 32-bit signed integer (rclpy refuses more)."""
+
+
+def _prefix(node: Node, topic: str, entity: str) -> str:
+    return f'qos_overrides.{node.resolve_topic_name(topic)}.{entity}.'
+
+
 def _overridden(node: Node, topic: str, entity: str) -> bool:
-    prefix = f'qos_overrides.{node.resolve_topic_name(topic)}.{entity}.'
+    prefix = _prefix(node, topic, entity)
     return any(name.startswith(prefix) for name in node._parameter_overrides)
 
 
-def create_stream_publisher(node: Node, msg_type: Any, topic: str, qos: QoSProfile | int):
-    """``node.create_publisher`` with QoS overrides; a bad override is a one-line error."""
+def check_overrides(node: Node, topic: str, entity: str, qos: QoSProfile | int) -> None:
+    """Refuse the ``qos_overrides`` given for one publisher or subscription that rclpy cannot use.
+
+    ``history`` and ``reliability`` take a policy name (:data:`POLICY_NAMES`); ``depth`` an
+    integer in [1, :data:`MAX_DEPTH`] samples, or [0, :data:`MAX_DEPTH`] with history
+    ``keep_all``, which keeps every sample and does not use the depth. Other policies are not
+    overridable (rclpy would ignore them silently).
+
+    Parameters
+    ----------
+    node : rclpy.node.Node
+    topic : str
+        The entity's topic (relative names resolve in the node's namespace).
+    entity : str
+        ``publisher`` or ``subscription``.
+    qos : rclpy.qos.QoSProfile or int
+        The profile the entity is created with (an int: keep-last of that depth).
+
+    Raises
+    ------
+    NodeParameterError
+        One line naming the parameter and what it takes.
+    """
+    prefix = _prefix(node, topic, entity)
+    given = {name[len(prefix):]: param for name, param in node._parameter_overrides.items()
+             if name.startswith(prefix)}
+
+    def refuse(policy: str, why: str) -> NodeParameterError:
+        return NodeParameterError(f'{node.get_name()}: invalid parameter {prefix}{policy}: '
+                                  f'{why}')
+
+    history = qos.history if isinstance(qos, QoSProfile) else HistoryPolicy.KEEP_LAST
+    for policy, param in given.items():
+        if policy in POLICY_NAMES:
+            names = POLICY_NAMES[policy]
+            if param.type_ != Parameter.Type.STRING or param.value.lower() not in names:
+                raise refuse(policy, f'{param.value!r} is not one of '
+                                     f'{", ".join(repr(n) for n in names)}')
+            if policy == 'history':
+                history = HistoryPolicy[param.value.upper()]
+        elif policy != 'depth':
+            raise refuse(policy, f'{policy} cannot be overridden (history, depth, reliability '
+                                 'can)')
+    if 'depth' in given:
+        depth = given['depth']
+        low, note = ((0, ' (with history keep_all the depth is not used)')
+                     if history == HistoryPolicy.KEEP_ALL else
+                     (1, ' (the samples kept with history keep_last; with keep_all it is not '
+                         'used)'))
+        allowed = f'int in [{low}, {MAX_DEPTH}]'
+        if depth.type_ != Parameter.Type.INTEGER:
+            raise refuse('depth', f'{depth.value!r} is not an integer ({allowed}){note}')
+        if not low <= depth.value <= MAX_DEPTH:
+            raise refuse('depth', f'{depth.value!r} is out of range: {allowed}{note}')
+
+
+def create_stream_publisher(node: Node, msg_type: Any, topic: str, qos: QoSProfile | int,
+                            **kwargs):
+    """``node.create_publisher`` with QoS overrides; a bad override is a one-line error.
+
+    ``kwargs`` go to ``create_publisher`` (e.g. ``event_callbacks``).
+    """
+    check_overrides(node, topic, 'publisher', qos)
     try:
         # A copy: rclpy writes the overrides into the profile it is given.
         return node.create_publisher(msg_type, topic, copy.copy(qos),
-                                     qos_overriding_options=overridable())
-    except (InvalidQosOverridesError, RuntimeError, ValueError) as err:
+                                     qos_overriding_options=overridable(), **kwargs)
+    except (InvalidQosOverridesError, ParameterException, RuntimeError, TypeError,
+            ValueError) as err:
         raise NodeParameterError(f'{node.get_name()}: invalid QoS override for {topic}: '
-                                 f'{err}') from None
+                                 f'{" ".join(str(err).split())}') from None
 
 
 class AdaptiveSubscription:
@@ -94,15 +173,17 @@ class AdaptiveSubscription:
         self.pinned = _overridden(node, topic, 'subscription')
         self.best_effort = False
         self._reported = False
+        check_overrides(node, topic, 'subscription', reliable)
         try:
             self.subscription = node.create_subscription(
                 msg_type, topic, callback, copy.copy(reliable),
                 qos_overriding_options=overridable(),
                 event_callbacks=SubscriptionEventCallbacks(
                     incompatible_qos=self._on_incompatible))
-        except (InvalidQosOverridesError, RuntimeError, ValueError) as err:
+        except (InvalidQosOverridesError, ParameterException, RuntimeError, TypeError,
+                ValueError) as err:
             raise NodeParameterError(f'{node.get_name()}: invalid QoS override for {topic}: '
-                                     f'{err}') from None
+                                     f'{" ".join(str(err).split())}') from None
         self.best_effort = (self.subscription.qos_profile.reliability
                             == ReliabilityPolicy.BEST_EFFORT)
 
