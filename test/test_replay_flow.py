@@ -31,8 +31,22 @@ def test_max_rate_spaces_each_topic_and_keeps_the_order(reader):
     # Slower than recorded (10 Hz): the cap changes nothing.
     timed = list(schedule(reader, PlaybackOptions(max_rate=50.0)))
     assert [m.due_ns for m in timed] == [m.due_ns for m in schedule(reader, PlaybackOptions())]
-    with pytest.raises(ValueError, match='max_rate must be >= 0'):
+    with pytest.raises(ValueError, match=r'max_rate must be 0 \(no limit\) or in \[1e-06'):
         PlaybackOptions(max_rate=-1.0)
+
+
+@pytest.mark.parametrize('max_rate', [1e-300, 5e-324, 1e-7, float('inf'), float('nan')])
+def test_a_max_rate_whose_period_is_no_number_is_refused(max_rate):
+    """Issue 24 #4: 1 / 1e-300 messages per second overflowed to int (OverflowError)."""
+    with pytest.raises(ValueError, match='max_rate must be 0 '):
+        PlaybackOptions(max_rate=max_rate)
+
+
+def test_a_huge_start_offset_schedules_nothing(reader):
+    """Issue 24 #4: start_offset 1e300 s overflowed converting to nanoseconds."""
+    for offset in (1e300, 1.7e308, 1e10, 3.0):
+        assert first_due(reader, PlaybackOptions(start_offset=offset)) is None, offset
+    assert len(list(schedule(reader, PlaybackOptions(max_rate=1e-6)))) == 40
 
 
 def test_first_due_is_none_past_the_end(reader):

@@ -460,6 +460,65 @@ def test_bad_parameters_are_one_line_and_exit_2(processes, bag, param, expected)
         lines
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize('param, expected', [
+    # Issue 24 #4: 1e300 s overflowed converting to nanoseconds (OverflowError, exit 1).
+    ('start_offset:=1e300', 'start_offset: 1e+300 s is past the last message; the bag holds '
+                            '1.900 s (start_offset in [0, 1.900] s)'),
+    ('start_offset:=1e10', 'start_offset: 1e+10 s is past the last message'),
+    ('start_offset:=.inf', 'start_offset: must be finite (float in [0, inf] s), got inf'),
+    # The same class: 1 / 1e-300 messages per second is a period of 1e+309 ns.
+    ('max_rate:=1e-300', 'max_rate: 1e-300 is out of range: 0 (no limit) or in [1e-06, 1e+06] '
+                         '1/s'),
+    # Issue 24: the replay's publishers ignored qos_overrides, bad ones included.
+    (f'qos_overrides.{ACCEL}.publisher.reliability:=5',
+     f"qos_overrides.{ACCEL}.publisher.reliability: 5 is not one of 'reliable', "
+     "'best_effort'"),
+    (f'qos_overrides.{ACCEL}.publisher.depth:=0',
+     f'qos_overrides.{ACCEL}.publisher.depth: 0 is out of range: int in [1, 2147483647]'),
+])
+def test_huge_values_and_bad_qos_overrides_are_one_line_and_exit_2(processes, bag, param,
+                                                                   expected):
+    replay = start_plain_replay(processes, bag, param)
+    assert wait_for_exit(replay, 30) == 2, processes.log_of(replay)
+    lines = processes.log_of(replay).strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f'replay: invalid parameter {expected}'), \
+        lines
+
+
+def test_the_publishers_take_qos_overrides(ros, bag):
+    """Issue 24: docs say every stream publisher takes qos_overrides; replay's did not.
+
+    The override is the publisher's QoS as the graph shows it to other nodes, and the replay's
+    flow control follows it (a best-effort topic is not waited for).
+    """
+    from rclpy.parameter import Parameter
+    from rclpy.qos import HistoryPolicy, ReliabilityPolicy
+
+    from bearing_sim_ros.nodes.replay import Replay
+    prefix = f'qos_overrides.{ACCEL}.publisher'
+    node = ros.add(Replay(context=ros.context, parameter_overrides=[
+        Parameter('bag', value=str(bag)),
+        Parameter(f'{prefix}.reliability', value='best_effort'),
+        Parameter(f'{prefix}.depth', value=7),
+        Parameter(f'qos_overrides.{DIAG}.publisher.depth', value=5)]))
+    peer = ros.node('graph_reader')
+    assert ros.spin_until(lambda: peer.get_publishers_info_by_topic(ACCEL), 10.0)
+    # DDS discovery carries the reliability, not the history depth: that one is the node's.
+    (info,) = peer.get_publishers_info_by_topic(ACCEL)
+    assert info.qos_profile.reliability == ReliabilityPolicy.BEST_EFFORT
+    (speed,) = peer.get_publishers_info_by_topic(SPEED)
+    assert speed.qos_profile.reliability == ReliabilityPolicy.RELIABLE     # not overridden
+    own = node.publishers_by_topic[ACCEL].qos_profile
+    assert (own.reliability, own.history, own.depth) == (ReliabilityPolicy.BEST_EFFORT,
+                                                         HistoryPolicy.KEEP_LAST, 7)
+    assert node.get_parameter(f'{prefix}.depth').value == 7
+    # Flow control follows: a best-effort topic is never waited for, a reliable one has at
+    # most its history depth unacknowledged (qos_depth 100, or its own override).
+    assert not node.delivery.topics[ACCEL].reliable and node.delivery.topics[SPEED].reliable
+    assert node.delivery.windows[SPEED] == 100 and node.delivery.windows[DIAG] == 5
+
+
 def test_an_integer_rate_is_that_rate_and_the_count_is_reported(processes, bag):
     replay = start_plain_replay(processes, bag, 'rate:=10', f'topics:=[{ACCEL}]')
     assert wait_for_exit(replay, 30) == 0, processes.log_of(replay)

@@ -17,8 +17,13 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
+import math
 
 from .reader import BagReader
+
+MIN_MAX_RATE = 1e-6
+"""Smallest limit ``max_rate`` takes besides 0 (no limit), messages/s: one message per 11.6
+days, a period of 1e15 ns (a rate near 1e-300 would be an infinite period)."""
 
 
 @dataclass(frozen=True)
@@ -53,8 +58,9 @@ class PlaybackOptions:
             raise ValueError(f'rate must be > 0, got {self.rate}')
         if self.start_offset < 0:
             raise ValueError(f'start_offset must be >= 0 s, got {self.start_offset}')
-        if not self.max_rate >= 0:
-            raise ValueError(f'max_rate must be >= 0 messages/s, got {self.max_rate}')
+        if not (self.max_rate == 0 or MIN_MAX_RATE <= self.max_rate < math.inf):
+            raise ValueError(f'max_rate must be 0 (no limit) or in [{MIN_MAX_RATE:g}, inf) '
+                             f'messages/s, got {self.max_rate}')
 
 
 @dataclass(frozen=True)
@@ -114,7 +120,10 @@ def schedule(reader: BagReader, options: PlaybackOptions) -> Iterator[Scheduled]
     one on its topic (and so after every message before it).
     """
     outputs = select_topics(reader, options)
-    first = reader.start_time + int(round(options.start_offset * 1e9))
+    skip_ns = options.start_offset * 1e9
+    if skip_ns > reader.duration:
+        return      # past the last message (and 1e300 s is no integer of nanoseconds)
+    first = reader.start_time + int(round(skip_ns))
     period = int(round(1e9 / options.max_rate)) if options.max_rate > 0 else 0
     last: dict[str, int] = {}
     floor = 0
@@ -255,19 +264,22 @@ class Delivery:
     ----------
     reliable : mapping
         Published topic -> whether its publisher is reliable.
-    window : int
-        Messages a topic may have unacknowledged (the publishers' history depth).
+    window : int or mapping
+        Messages a topic may have unacknowledged (its publisher's history depth): one for all
+        topics, or published topic -> its own (a ``qos_overrides`` depth).
     leaving_is_loss : bool
         Whether a subscriber leaving before the end has missed messages (not when looping:
         subscribers come and go).
     """
 
-    def __init__(self, reliable: Mapping[str, bool], window: int,
+    def __init__(self, reliable: Mapping[str, bool], window: int | Mapping[str, int],
                  leaving_is_loss: bool = True):
-        if window < 1:
-            raise ValueError(f'window must be >= 1, got {window}')
+        windows = window if isinstance(window, Mapping) else dict.fromkeys(reliable, window)
+        for w in windows.values():
+            if w < 1:
+                raise ValueError(f'window must be >= 1, got {w}')
         self.topics = {t: TopicDelivery(reliable=bool(r)) for t, r in reliable.items()}
-        self.window = int(window)
+        self.windows = {t: int(windows[t]) for t in reliable}
         self.leaving_is_loss = leaving_is_loss
         self.ack_timeout = 0.0
         self._done = False
@@ -286,7 +298,7 @@ class Delivery:
     def must_confirm(self, topic: str) -> bool:
         """Whether every reliable subscriber must acknowledge before the next message."""
         t = self.topics[topic]
-        return t.reliable and t.unconfirmed >= self.window
+        return t.reliable and t.unconfirmed >= self.windows[topic]
 
     def unconfirmed(self) -> list[str]:
         """Reliable topics with messages not yet known to be acknowledged."""

@@ -45,12 +45,13 @@ from rclpy.duration import Duration
 from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 
 from ..bag.errors import BagError
 from ..bag.names import name_problem
 from ..bag.playback import (
+    MIN_MAX_RATE,
     Delivery,
     Pacer,
     PlaybackClock,
@@ -67,6 +68,7 @@ from ..signals import StopRequest
 from .bag_common import declare_schema, import_message, qos_to_rclpy
 from .descriptors import NodeParameterError
 from .runtime import run_node
+from .stream_qos import create_stream_publisher
 
 SPECS: tuple[ParamSpec, ...] = (
     ParamSpec('bag', '', 'Bag directory or .mcap file to replay'),
@@ -75,8 +77,8 @@ SPECS: tuple[ParamSpec, ...] = (
     ParamSpec('as_fast_as_possible', False, 'Ignore the recorded timing: send as fast as the '
               'reliable subscribers acknowledge (see max_rate)'),
     ParamSpec('max_rate', 0.0, 'At most this many messages per second on each topic (0: no '
-              'limit); for keep-last subscribers slower than as_fast_as_possible', '1/s',
-              low=0.0, high=1e6),
+              f'limit, else at least {MIN_MAX_RATE:g}); for keep-last subscribers slower than '
+              'as_fast_as_possible', '1/s', low=0.0, high=1e6),
     ParamSpec('loop', False, 'Start again at the end, until stopped'),
     ParamSpec('start_offset', 0.0, 'Seconds of the bag to skip (less than its length)', 's',
               low=0.0),
@@ -104,7 +106,14 @@ def _check_bag(p: Mapping[str, Any]) -> None:
                                     '--ros-args -p bag:=run1')
 
 
-SCHEMA = Schema('replay', SPECS, checks=(_check_bag,))
+def _check_max_rate(p: Mapping[str, Any]) -> None:
+    """Refuse a limit so close to 0 that its period between messages is no number."""
+    if 0 < p['max_rate'] < MIN_MAX_RATE:
+        raise ParameterError('max_rate', f'{p["max_rate"]:g} is out of range: 0 (no limit) or '
+                                         f'in [{MIN_MAX_RATE:g}, 1e+06] 1/s')
+
+
+SCHEMA = Schema('replay', SPECS, checks=(_check_bag, _check_max_rate))
 """The ``replay`` node's parameters and their checks."""
 
 
@@ -167,7 +176,8 @@ class Replay(Node):
                                        topics=tuple(p['topics']),
                                        remap=parse_remaps(p['remap']), max_rate=p['max_rate'])
         self.publishers_by_topic = {}
-        reliable = {}
+        reliable: dict[str, bool] = {}
+        windows: dict[str, int] = {}
         for recorded, output in select_topics(self.reader, self.options).items():
             info = self.reader.topics[recorded]
             problem = name_problem(output, 'topic name')
@@ -186,9 +196,15 @@ class Replay(Node):
                 continue
             profile = replay_profile(info.offered_qos, p['qos_depth'])
             events = PublisherEventCallbacks(matched=partial(self._on_matched, output))
-            self.publishers_by_topic[output] = self.create_publisher(
-                msg_type, output, qos_to_rclpy(profile), event_callbacks=events)
-            reliable[output] = profile.reliable
+            # qos_overrides.<output>.publisher.* on top of the recorded offer, as on the sim.
+            publisher = create_stream_publisher(self, msg_type, output, qos_to_rclpy(profile),
+                                                event_callbacks=events)
+            self.publishers_by_topic[output] = publisher
+            qos = publisher.qos_profile
+            reliable[output] = qos.reliability != ReliabilityPolicy.BEST_EFFORT
+            # What a keep-last history holds is what may be unacknowledged (keep-all: all).
+            windows[output] = (qos.depth if qos.history == HistoryPolicy.KEEP_LAST
+                               else p['qos_depth'])
         if not self.publishers_by_topic:
             raise ValueError(f'nothing to replay from {p["bag"]}')
         self.options = PlaybackOptions(**{**self.options.__dict__, 'topics': tuple(
@@ -206,7 +222,7 @@ class Replay(Node):
                 f'replay: invalid parameter start_offset: {p["start_offset"]:g} s is past the '
                 f'last message{which}; the bag holds {length:.3f} s (start_offset in [0, '
                 f'{length:.3f}] s)')
-        self.delivery = Delivery(reliable, p['qos_depth'], leaving_is_loss=not self.loop)
+        self.delivery = Delivery(reliable, windows, leaving_is_loss=not self.loop)
         self.clock_period: float = 1.0 / p['clock'] if p['clock'] > 0 else math.inf
         self.clock_pub = self.create_publisher(Clock, '/clock', CLOCK_QOS) \
             if p['clock'] > 0 else None
