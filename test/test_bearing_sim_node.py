@@ -238,6 +238,34 @@ def test_bad_startup_parameter_exits_2_with_one_line(processes, arg, fragment):
     assert len([line for line in log.splitlines() if 'invalid parameter' in line]) == 1, log
 
 
+@pytest.mark.parametrize('which, name', [('bearing_sim', 'shaft_speed_rpm'),
+                                         ('envelope_analyzer', 'speed_fallback_rpm')])
+def test_a_live_integer_for_a_double_is_that_number(ros, which, name):
+    """Issue 24: docs said ``1800`` for a double is refused; it is taken as 1800.0.
+
+    ``ros2 param set /bearing_sim shaft_speed_rpm 1800`` sends an INTEGER; the node takes it
+    as at start-up (``-p shaft_speed_rpm:=1800``) and the parameter stays a DOUBLE.
+    """
+    from rclpy.parameter import Parameter
+    from rclpy.parameter_client import AsyncParameterClient
+
+    from bearing_sim_ros.nodes.bearing_sim import BearingSimNode
+    from bearing_sim_ros.nodes.envelope_analyzer import EnvelopeAnalyzer
+    node = ros.add(BearingSimNode(context=ros.context, paced=False) if which == 'bearing_sim'
+                   else EnvelopeAnalyzer(context=ros.context))
+    (result,) = set_params(ros, ros.node('setter'), f'/{which}', {name: 1800})
+    assert result.successful, result.reason
+    client = AsyncParameterClient(ros.node('getter'), f'/{which}')
+    assert client.wait_for_services(timeout_sec=20.0)
+    future = client.get_parameters([name])
+    assert ros.spin_until(future.done, timeout=20.0)
+    (value,) = future.result().values
+    assert (Parameter.Type(value.type), value.double_value) == (Parameter.Type.DOUBLE, 1800.0)
+    assert node.get_parameter(name).value == 1800.0
+    if which == 'bearing_sim':
+        node.stop()
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize('arg, fragment', [
     ('qos_overrides./vibration/accel.publisher.reliability:=5',
