@@ -66,8 +66,9 @@ def fleet_namespaces(path: str, node_name: str) -> list[str]:
     Raises
     ------
     FleetFileError
-        The file cannot be read, or an entry names a bearing twice or at the root
-        (``/bearing_sim``: a fleet's bearings each need their own namespace).
+        The file cannot be read, or an entry names a bearing twice, at the root
+        (``/bearing_sim``: a fleet's bearings each need their own namespace) or in a namespace
+        ROS does not allow (``/1a/bearing_sim``).
     """
     try:
         with open(path, encoding='utf-8') as fh:
@@ -78,8 +79,13 @@ def fleet_namespaces(path: str, node_name: str) -> list[str]:
         raise FleetFileError(f'{path}: not YAML ({" ".join(str(err).split())})') from None
     found: list[str] = []
     for tokens in _entries(doc):
-        if not tokens or tokens[-1] != node_name or not all(NAME.match(t) for t in tokens):
+        if not tokens or tokens[-1] != node_name or any('*' in t for t in tokens):
             continue
+        bad = next((t for t in tokens if not NAME.match(t)), None)
+        if bad is not None:     # rcl would refuse the file without saying which entry
+            raise FleetFileError(f'{path}: entry "/{"/".join(tokens)}": {bad!r} is not a ROS '
+                                 'name token (letters, digits and _, not starting with a '
+                                 'digit)')
         if len(tokens) == 1:
             raise FleetFileError(f'{path}: entry "/{node_name}" has no namespace; a fleet '
                                  f'needs "/<namespace>/{node_name}" per bearing')

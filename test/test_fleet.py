@@ -7,9 +7,11 @@ The fleet file, the shared pacing loop, and bearing_fleet with analyzer_fleet ov
 
 from concurrent.futures import ThreadPoolExecutor
 import signal
+import sys
 import threading
 import time
 
+from hypothesis import HealthCheck, event, example, given, settings, strategies
 import numpy as np
 import pytest
 from test_bearing_sim_node import AccelSink, assert_contiguous, set_params
@@ -51,6 +53,11 @@ plant:
      '/a/bearing_sim is listed twice'),
     ('/**:\n  ros__parameters: {}\n', 'no "/<namespace>/bearing_sim" entry'),
     ('a: [1\n', 'not YAML'),
+    # Issue 24: skipped silently (the fleet started without it), or rcl's refusal of the file
+    # without the entry's name.
+    ('/a/bearing_sim:\n  ros__parameters: {}\n/1a/bearing_sim:\n  ros__parameters: {}\n',
+     'entry "/1a/bearing_sim": \'1a\' is not a ROS name token'),
+    ('/line-3/bearing_sim:\n  ros__parameters: {}\n', "'line-3' is not a ROS name token"),
 ])
 def test_a_fleet_file_without_usable_bearings_is_one_line(tmp_path, text, fragment):
     with pytest.raises(FleetFileError) as err:
@@ -312,3 +319,144 @@ def test_analyzer_fleet_takes_its_own_entries_else_the_bearings(tmp_path):
                             'a:\n  envelope_analyzer:\n    ros__parameters: {}\n', 'twice.yaml')
     with pytest.raises(FleetFileError, match='/a/envelope_analyzer is listed twice'):
         analyzer_namespaces([twice])
+
+
+# -- property test: fleet files, valid and invalid -----------------------------------------------
+#
+# The oracle is a table written by hand from docs/PARAMETERS.md and docs/NODES.md, not from
+# the code: each namespace and each parameter value below is labelled good or bad. A file of
+# good entries only must start every bearing with those values; a file with a bad one must be
+# refused with exit status 2 and one line naming (one of) the bad thing(s); nothing else may
+# happen (no other exception, no traceback).
+
+GOOD_NAMESPACES = ['a', 'line1/pump2', '_x', 'plant/l3/p7', 'B9']
+BAD_NAMESPACES = ['1a', 'bad-ns', 'a b', 'line1/2pump', 'ü']
+
+# (parameter, value, good); a value of None means: the bearing's own accel topic override.
+GOOD, BAD = True, False
+PARAMETER_VALUES = [
+    ('radial_load', 800.0, GOOD), ('radial_load', 800, GOOD),       # an integer for a double
+    ('radial_load', -1.0, BAD), ('radial_load', 1e300, BAD), ('radial_load', 'heavy', BAD),
+    ('radial_load', True, BAD), ('radial_load', float('inf'), BAD),
+    ('shaft_speed_rpm', 1800, GOOD), ('shaft_speed_rpm', 12000.0, GOOD),
+    ('shaft_speed_rpm', 1e308, BAD), ('shaft_speed_rpm', [1.0, 2.0], BAD),
+    ('batch_size', 600, GOOD), ('batch_size', 10**30, BAD), ('batch_size', 2.5, BAD),
+    ('batch_size', 0, BAD), ('batch_size', 'many', BAD),
+    ('defect.location', 'outer', GOOD), ('defect.location', 'cage', BAD),
+    ('defect.location', 5, BAD),
+    ('seed', 7, GOOD), ('seed', 'x', BAD),
+    ('noise.accel_std', 0.01, GOOD), ('noise.accel_std', -0.5, BAD),
+    ('reliability', 'best_effort', GOOD), ('reliability', 'reliable', GOOD),
+    ('reliability', 5, BAD), ('reliability', 'bogus', BAD), ('reliability', 2.0, BAD),
+    ('history', 'keep_last', GOOD), ('history', 1, BAD),
+    ('depth', 20, GOOD), ('depth', 0, BAD), ('depth', -3, BAD), ('depth', 'ten', BAD),
+    ('depth', 2**40, BAD),
+]
+QOS_POLICIES = ('reliability', 'history', 'depth')
+
+# Good entries seven times in eight, so that about half the files are good ones.
+def _mostly(good, bad):
+    return strategies.integers(0, 7).flatmap(lambda k: good if k else bad)
+
+
+NAMESPACE = _mostly(strategies.sampled_from(GOOD_NAMESPACES).map(lambda ns: (ns, GOOD)),
+                    strategies.sampled_from(BAD_NAMESPACES).map(lambda ns: (ns, BAD)))
+PARAMETER = _mostly(strategies.sampled_from([p for p in PARAMETER_VALUES if p[2]]),
+                    strategies.sampled_from([p for p in PARAMETER_VALUES if not p[2]]))
+ENTRY = strategies.tuples(NAMESPACE, strategies.lists(PARAMETER, max_size=3,
+                                                     unique_by=lambda p: p[0]))
+FLEET_FILES = strategies.lists(ENTRY, min_size=1, max_size=3, unique_by=lambda e: e[0][0])
+
+
+def fleet_text(entries) -> str:
+    """Return the fleet file of ``entries`` (YAML), QoS overrides nested as in NODES.md."""
+    import yaml
+    doc = {}
+    for (ns, _), params in entries:
+        values: dict = {}
+        for name, value, _ in params:
+            if name in QOS_POLICIES:
+                qos = values.setdefault('qos_overrides', {}).setdefault(
+                    f'/{ns}/vibration/accel', {}).setdefault('publisher', {})
+                qos[name] = value
+            else:
+                values[name] = value
+        doc[f'/{ns}/bearing_sim'] = {'ros__parameters': values}
+    return yaml.safe_dump(doc, allow_unicode=True)
+
+
+def start_fleet_in_process(path):
+    """bearing_fleet's start-up (its main up to spinning) on ``path``: status, nodes' values.
+
+    The same calls as ``bearing_fleet.main``, with a run that returns at once instead of the
+    paced loop.
+    """
+    from rclpy.executors import SingleThreadedExecutor
+
+    from bearing_sim_ros.nodes.bearing_sim import BearingSimNode
+    from bearing_sim_ros.nodes.runtime import make_in_namespaces, params_files, spin_nodes
+
+    argv = ['--ros-args', '--params-file', path]
+    try:
+        namespaces = bearings_of(params_files(argv), 'bearing_sim')
+    except FleetFileError as err:
+        print(f'bearing_fleet: {err}', file=sys.stderr)
+        return 2, {}
+    started = {}
+
+    def make():
+        nodes = make_in_namespaces(namespaces, BearingSimNode, paced=False)
+        for node in nodes:
+            started[node.get_namespace()] = {
+                name: node.get_parameter(name).value for name in
+                ('radial_load', 'shaft_speed_rpm', 'batch_size', 'defect.location', 'seed',
+                 'noise.accel_std')}
+            started[node.get_namespace()]['qos'] = node.pub_accel.qos_profile
+        return nodes
+
+    status = spin_nodes(make, args=argv, run=lambda nodes, executor, stop: 0,
+                        name='bearing_fleet', executor_factory=SingleThreadedExecutor)
+    return status, started
+
+
+@pytest.mark.ros
+@settings(max_examples=100, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(entries=FLEET_FILES)
+@example(entries=[(('a', GOOD), [('reliability', 5, BAD)])])           # issue 24 #3
+@example(entries=[(('a', GOOD), []), (('1a', BAD), [])])               # was skipped silently
+@example(entries=[(('a', GOOD), [('radial_load', 800, GOOD), ('depth', 20, GOOD)]),
+                  (('line1/pump2', GOOD), [('defect.location', 'outer', GOOD)])])
+def test_a_fleet_file_starts_every_bearing_or_is_refused_in_one_line(tmp_path, capsys,
+                                                                     entries):
+    from rclpy.qos import ReliabilityPolicy
+
+    path = tmp_path / 'fleet.yaml'
+    path.write_text(fleet_text(entries), encoding='utf-8')
+    capsys.readouterr()
+    status, started = start_fleet_in_process(str(path))
+    lines = [line for line in capsys.readouterr().err.splitlines() if line.strip()]
+    bad = [(ns, name) for (ns, ns_good), params in entries for name, _, good in params
+           if not good] + [(ns, None) for (ns, ns_good), _ in entries if not ns_good]
+    event('refused' if bad else 'accepted')
+    if not bad:
+        assert status == 0 and not lines, (status, lines)
+        assert sorted(started) == sorted(f'/{ns}' for (ns, _), _ in entries)
+        for (ns, _), params in entries:
+            for name, value, _ in params:
+                if name == 'reliability':
+                    assert started[f'/{ns}']['qos'].reliability == ReliabilityPolicy[
+                        value.upper()]
+                elif name == 'depth':
+                    assert started[f'/{ns}']['qos'].depth == value
+                elif name in started[f'/{ns}']:
+                    got = started[f'/{ns}'][name]
+                    assert got == value and type(got) is type(
+                        float(value) if isinstance(value, int) and name in (
+                            'radial_load', 'shaft_speed_rpm', 'noise.accel_std') else value)
+        return
+    assert status == 2 and len(lines) == 1, (status, lines)
+    line = lines[0]
+    assert 'Traceback' not in line
+    named = [ns.split('/')[-1] if name is None else name for ns, name in bad]
+    assert any(n in line for n in named), (line, bad)
