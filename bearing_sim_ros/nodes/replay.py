@@ -5,8 +5,9 @@
 Reads a bag of this package, one written by ``ros2 bag record -s mcap``, or a bare ``.mcap``
 file (:class:`bearing_sim_ros.bag.reader.BagReader`, which refuses damaged files with a message
 saying what is readable) and republishes its topics under their recorded names (or remapped
-ones), offering the QoS the recorded publishers offered. Messages are published as the stored
-serialized bytes, so header stamps are the recorded ones.
+ones), offering the QoS the recorded publishers offered, or what ``qos_overrides.<topic>.
+publisher.{history,depth,reliability}`` say (as on ``bearing_sim``). Messages are published as
+the stored serialized bytes, so header stamps are the recorded ones.
 
 Flow control: a topic never has more than ``qos_depth`` messages that a reliable subscriber
 has not acknowledged (the replay waits, up to ``ack_timeout`` s), so ``as_fast_as_possible``
