@@ -238,6 +238,52 @@ def test_bad_startup_parameter_exits_2_with_one_line(processes, arg, fragment):
     assert len([line for line in log.splitlines() if 'invalid parameter' in line]) == 1, log
 
 
+@pytest.mark.parametrize('which, name', [('bearing_sim', 'shaft_speed_rpm'),
+                                         ('envelope_analyzer', 'speed_fallback_rpm')])
+def test_a_live_integer_for_a_double_is_that_number(ros, which, name):
+    """Issue 24: docs said ``1800`` for a double is refused; it is taken as 1800.0.
+
+    ``ros2 param set /bearing_sim shaft_speed_rpm 1800`` sends an INTEGER; the node takes it
+    as at start-up (``-p shaft_speed_rpm:=1800``) and the parameter stays a DOUBLE.
+    """
+    from rclpy.parameter import Parameter
+    from rclpy.parameter_client import AsyncParameterClient
+
+    from bearing_sim_ros.nodes.bearing_sim import BearingSimNode
+    from bearing_sim_ros.nodes.envelope_analyzer import EnvelopeAnalyzer
+    node = ros.add(BearingSimNode(context=ros.context, paced=False) if which == 'bearing_sim'
+                   else EnvelopeAnalyzer(context=ros.context))
+    (result,) = set_params(ros, ros.node('setter'), f'/{which}', {name: 1800})
+    assert result.successful, result.reason
+    client = AsyncParameterClient(ros.node('getter'), f'/{which}')
+    assert client.wait_for_services(timeout_sec=20.0)
+    future = client.get_parameters([name])
+    assert ros.spin_until(future.done, timeout=20.0)
+    (value,) = future.result().values
+    assert (Parameter.Type(value.type), value.double_value) == (Parameter.Type.DOUBLE, 1800.0)
+    assert node.get_parameter(name).value == 1800.0
+    if which == 'bearing_sim':
+        node.stop()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize('arg, fragment', [
+    ('qos_overrides./vibration/accel.publisher.reliability:=5',
+     "qos_overrides./vibration/accel.publisher.reliability: 5 is not one of 'reliable'"),
+    ('qos_overrides./vibration/accel.publisher.depth:=-3',
+     'qos_overrides./vibration/accel.publisher.depth: -3 is out of range: int in '
+     '[1, 2147483647]'),
+])
+def test_a_bad_qos_override_exits_2_with_one_line(processes, arg, fragment):
+    """Issue 24 #3, #12: an integer policy was a traceback (exit 1), depth -3 an rcutils dump."""
+    proc = start_sim(processes, '-p', arg)
+    assert proc.wait(timeout=60) == 2
+    log = processes.log_of(proc)
+    assert fragment in log, log
+    assert 'Traceback' not in log and 'rcutils' not in log and 'error state' not in log, log
+    assert len([line for line in log.splitlines() if 'invalid parameter' in line]) == 1, log
+
+
 def test_edges_of_the_ranges_run_live_and_at_start_up(ros, processes):
     """Issue 16 #1: radial_load 12 N live and 3 balls killed the sim (ZeroDivisionError)."""
     proc = start_sim(processes, '-p', 'bearing.ball_count:=3', '-p', 'radial_load:=800',
