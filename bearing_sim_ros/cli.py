@@ -64,13 +64,7 @@ def parse_set(items: Sequence[str], specs: Mapping[str, ParamSpec] = SPEC_BY_NAM
         spec = specs.get(key)
         if spec is None:
             raise CliError(f'--set {key}: {unknown_parameter(key, specs, reference)}')
-        value = text if spec.kind is str else yaml.safe_load(text)
-        if spec.kind is float and isinstance(value, str):
-            # YAML 1.1 reads 1e308 or 5E3 (no dot) as text; rcl reads them as numbers.
-            try:
-                value = float(text)
-            except ValueError:
-                pass
+        value = text if spec.kind is str else spec.yaml_value(yaml.safe_load(text))
         if spec.kind is float and isinstance(value, int) and not isinstance(value, bool):
             value = float(value)
         out[key] = value

@@ -16,14 +16,17 @@ A grid file (``bearing-sim dataset GRID.yaml``, docs/DATASETS.md) is a YAML mapp
 Every name and value is checked by the simulator's schema
 (:data:`bearing_sim_ros.model.params.SCHEMA`), so a value is refused here with the same
 message as by ``bearing-sim simulate --set`` or the node, and each combination passes the
-schema's cross-parameter rules before any work starts. The scenarios are the Cartesian
-product of the axes in file order (the last axis varies fastest), then ``duration`` (if a
-list), then ``seeds``.
+schema's cross-parameter rules before any work starts. Numbers are read as parameter files
+read them (:meth:`~bearing_sim_ros.interface.schema.ParamSpec.yaml_value`: ``1e3`` is a
+number), ``duration`` and ``seeds`` included, each with its range (:data:`DURATION`). The
+scenarios are the Cartesian product of the axes in file order (the last axis varies fastest),
+then ``duration`` (if a list), then ``seeds``; they are made one at a time as they are asked
+for (:class:`Scenarios`), so a grid of a million costs no memory before its first scenario.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 import difflib
 import hashlib
@@ -31,8 +34,9 @@ import itertools
 import json
 import math
 from pathlib import Path
-from typing import Any
+from typing import Any, overload
 
+from bearing_sim_ros.interface.schema import ParamSpec
 from bearing_sim_ros.model.params import SPEC_BY_NAME, ParameterError, validate
 
 TOP_KEYS = ('base', 'grid', 'duration', 'seeds')
@@ -40,12 +44,33 @@ DEFAULT_SEEDS = (0,)
 MAX_SCENARIOS = 1_000_000
 """More scenarios than this is taken for a mistake (a grid of that size is refused)."""
 
-GRID_FORMAT = 1
-"""Version of the resolved-grid record (``dataset.json``) and of the scenario identities."""
+MAX_DURATION_S = 86400.0
+"""Longest scenario, s: a day of signal (8.3 GB of bag at 12 kHz); more is taken for a
+mistake (a ROS stamp would pass 2038 at 3.8e8 s, a bag fill the disk long before)."""
+
+DURATION = ParamSpec('duration', 10.0, 'Simulated seconds per scenario', 's', 0.0,
+                     MAX_DURATION_S, low_open=True)
+"""The grid's ``duration`` as a parameter: its number rule and range are the schemas'."""
+
+GRID_FORMAT = 2
+"""Version of the resolved-grid record (``dataset.json``): 2 fingerprints the resolved axes
+(:func:`_fingerprint`), 1 every scenario (:meth:`Grid.legacy_fingerprint`, still accepted).
+The scenario identities are the same in both."""
+
+CHECK_EVERY = 1000
+"""Scenarios checked between two looks at the stop request and the progress callback."""
 
 
 class GridError(ValueError):
     """A grid file that cannot be used; the message is one line naming the key."""
+
+
+class GridCheckStoppedError(Exception):
+    """The cross-parameter check of a grid was stopped (``should_stop``); ``checked`` done."""
+
+    def __init__(self, checked: int, total: int):
+        super().__init__(f'stopped after checking {checked} of {total} scenarios')
+        self.checked, self.total = checked, total
 
 
 @dataclass(frozen=True)
@@ -77,6 +102,72 @@ class Scenario:
         return int(self.values['seed'])
 
 
+def _canonical(data: Any) -> bytes:
+    return json.dumps(data, sort_keys=True, separators=(',', ':'), allow_nan=False).encode()
+
+
+class Scenarios(Sequence[Scenario]):
+    """The scenarios of a grid, made when asked for: ``len``, index (mixed radix), iteration.
+
+    Index ``k`` is the ``k``-th combination of ``itertools.product(*axes, durations, seeds)``
+    (the last varies fastest); its id's digest is the SHA-256 of its parameters and duration.
+    """
+
+    def __init__(self, base: Mapping[str, Any], axes: Mapping[str, tuple],
+                 durations: tuple[float, ...], seeds: tuple[int, ...]):
+        self._base = dict(base)
+        self._names = list(axes)
+        self._factors: list[tuple] = [*axes.values(), durations, seeds]
+        self._count = math.prod(len(f) for f in self._factors)
+        self._width = max(4, len(str(self._count - 1)))
+
+    def __len__(self) -> int:
+        return self._count
+
+    def values_of(self, combo: Sequence[Any]) -> dict[str, Any]:
+        """Return the parameters of one combination (axis values, duration, seed) of the grid."""
+        *axis_values, _duration, seed = combo
+        return {**self._base, **dict(zip(self._names, axis_values, strict=True)), 'seed': seed}
+
+    def combinations(self) -> Iterator[tuple]:
+        """Every combination (axis values..., duration, seed), in scenario order."""
+        return itertools.product(*self._factors)
+
+    def _make(self, index: int, combo: Sequence[Any]) -> Scenario:
+        values = self.values_of(combo)
+        duration = combo[-2]
+        digest = hashlib.sha256(_canonical({'values': values, 'duration': duration}))
+        return Scenario(index=index, id=f'{index:0{self._width}d}-{digest.hexdigest()[:8]}',
+                        values=values, duration=duration)
+
+    @overload
+    def __getitem__(self, index: int) -> Scenario: ...
+
+    @overload
+    def __getitem__(self, index: slice) -> Sequence[Scenario]: ...
+
+    def __getitem__(self, index):
+        if isinstance(index, slice):
+            return [self[k] for k in range(*index.indices(self._count))]
+        if index < 0:
+            index += self._count
+        if not 0 <= index < self._count:
+            raise IndexError(index)
+        combo, rest = [], index
+        for factor in reversed(self._factors):
+            rest, k = divmod(rest, len(factor))
+            combo.append(factor[k])
+        return self._make(index, combo[::-1])
+
+    def __iter__(self) -> Iterator[Scenario]:
+        for index, combo in enumerate(self.combinations()):
+            yield self._make(index, combo)
+
+    def given(self, combo: Sequence[Any]) -> str:
+        """``shaft_speed_rpm=1750.0, ...``: a combination's axis values, for a message."""
+        return ', '.join(f'{n}={v!r}' for n, v in zip(self._names, combo, strict=False))
+
+
 @dataclass(frozen=True)
 class Grid:
     """A checked grid and its scenarios.
@@ -88,15 +179,17 @@ class Grid:
     axes : dict
         Axis name -> tuple of coerced values, in scenario order (``duration`` and ``seed``
         included when they vary).
-    scenarios : tuple of Scenario
+    scenarios : Scenarios
+        A sequence made on demand (a million scenarios hold no memory).
     fingerprint : str
-        SHA-256 (hex) of every scenario's identity, parameters and duration: two grids with the
-        same fingerprint make the same dataset.
+        SHA-256 (hex) of the resolved grid: the fixed parameters (an axis of one value
+        included), the axes of several values in order, the durations and the seeds; two grids
+        with the same fingerprint make the same dataset.
     """
 
     base: dict[str, Any]
     axes: dict[str, tuple]
-    scenarios: tuple[Scenario, ...]
+    scenarios: Scenarios
     fingerprint: str
 
     def record(self) -> dict[str, Any]:
@@ -105,9 +198,49 @@ class Grid:
                 'base': self.base, 'axes': {k: list(v) for k, v in self.axes.items()},
                 'scenarios': len(self.scenarios)}
 
+    def legacy_fingerprint(self) -> str:
+        """Return the fingerprint of format 1 (earlier ``dataset.json``): of every scenario.
 
-def _canonical(data: Any) -> bytes:
-    return json.dumps(data, sort_keys=True, separators=(',', ':'), allow_nan=False).encode()
+        SHA-256 of the canonical JSON of ``{format: 1, scenarios: [[id, values, duration],
+        ...]}``, hashed as it is made (one scenario at a time).
+        """
+        digest = hashlib.sha256(b'{"format":1,"scenarios":[')
+        for k, scenario in enumerate(self.scenarios):
+            if k:
+                digest.update(b',')
+            digest.update(_canonical([scenario.id, scenario.values, scenario.duration]))
+        digest.update(b']}')
+        return digest.hexdigest()
+
+    def check(self, progress: Callable[[int], None] | None = None,
+              should_stop: Callable[[], bool] | None = None) -> None:
+        """Run the schema's cross-parameter rules over every scenario (8 us each).
+
+        ``progress`` is told how many were checked since its last call and ``should_stop``
+        asked every :data:`CHECK_EVERY` scenarios, so a grid of a million shows progress and
+        obeys a signal within milliseconds.
+
+        Raises
+        ------
+        GridError
+            The first combination the rules refuse (its id, its axis values, the rule).
+        GridCheckStoppedError
+            ``should_stop`` said yes.
+        """
+        scenarios = self.scenarios
+        for index, combo in enumerate(scenarios.combinations()):
+            if index % CHECK_EVERY == 0 and index:
+                if progress is not None:
+                    progress(CHECK_EVERY)
+                if should_stop is not None and should_stop():
+                    raise GridCheckStoppedError(index, len(scenarios))
+            try:
+                validate(scenarios.values_of(combo))
+            except ParameterError as err:
+                sid = scenarios[index].id
+                raise GridError(f'scenario {sid} ({scenarios.given(combo)}): {err}') from None
+        if progress is not None:
+            progress(len(scenarios) % CHECK_EVERY or min(len(scenarios), CHECK_EVERY))
 
 
 class _UniqueKeyLoader:
@@ -164,9 +297,9 @@ def read_grid_file(path: str | Path) -> dict[str, Any]:
     return doc
 
 
-def load_grid(path: str | Path) -> Grid:
+def load_grid(path: str | Path, check: bool = True) -> Grid:
     """Read and check a grid file (:func:`read_grid_file`, :func:`parse_grid`)."""
-    return parse_grid(read_grid_file(path))
+    return parse_grid(read_grid_file(path), check=check)
 
 
 def _flatten(tree: Mapping, where: str) -> dict[str, Any]:
@@ -196,25 +329,17 @@ def _known(name: str, where: str) -> None:
                     'range: docs/PARAMETERS.md)')
 
 
-def _coerce(name: str, value: Any, where: str) -> Any:
-    spec = SPEC_BY_NAME[name]
-    if spec.kind is float and isinstance(value, str):
-        # YAML 1.1 reads 1e-3 (no dot) as text; parameter files take it as a number too.
-        try:
-            value = float(value)
-        except ValueError:
-            pass
+def _coerce(name: str, value: Any, where: str, spec: ParamSpec | None = None) -> Any:
+    """Return a value of the grid as its parameter (the schema's number rule, type and range)."""
+    spec = SPEC_BY_NAME[name] if spec is None else spec
     try:
-        return spec.coerce(value)
+        return spec.coerce(spec.yaml_value(value))
     except ParameterError as err:
         raise GridError(f'{where}: {err.reason}') from None
 
 
 def _duration(value: Any, where: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) \
-            or not math.isfinite(value) or value <= 0:
-        raise GridError(f'{where}: {value!r} is not a duration: a number of seconds > 0')
-    return float(value)
+    return float(_coerce('duration', value, where, DURATION))
 
 
 def _axis_values(name: str, values: Any, where: str, coerce) -> tuple:
@@ -231,14 +356,18 @@ def _axis_values(name: str, values: Any, where: str, coerce) -> tuple:
     return out
 
 
-def parse_grid(doc: Mapping[str, Any]) -> Grid:
+def parse_grid(doc: Mapping[str, Any], check: bool = True) -> Grid:
     """Check a grid mapping and list its scenarios.
 
     Parameters
     ----------
     doc : mapping
         ``base`` (mapping, optional), ``grid`` (mapping of lists, required), ``duration``
-        (seconds, or a list of them; required), ``seeds`` (list of ints, default ``[0]``).
+        (seconds in (0, :data:`MAX_DURATION_S`], or a list of them; required), ``seeds``
+        (list of ints, default ``[0]``).
+    check : bool
+        Run the cross-parameter rules over every scenario now (:meth:`Grid.check`); without,
+        the caller runs them (``bearing-sim dataset`` does, with a progress bar).
 
     Raises
     ------
@@ -296,28 +425,31 @@ def parse_grid(doc: Mapping[str, Any]) -> Grid:
     if count > MAX_SCENARIOS:
         raise GridError(f'grid: {count} scenarios is more than {MAX_SCENARIOS}; split it into '
                         'several datasets')
-    names = list(axes)
-    width = max(4, len(str(count - 1)))
-    scenarios = []
-    for index, combo in enumerate(itertools.product(*axes.values(), duration_axis, seeds)):
-        *axis_values, duration, seed = combo
-        values = {**base, **dict(zip(names, axis_values, strict=True)), 'seed': seed}
-        digest = hashlib.sha256(_canonical({'values': values, 'duration': duration}))
-        sid = f'{index:0{width}d}-{digest.hexdigest()[:8]}'
-        try:
-            validate(values)
-        except ParameterError as err:
-            given = ', '.join(f'{n}={v!r}' for n, v in zip(names, axis_values, strict=True))
-            raise GridError(f'scenario {sid} ({given}): {err}') from None
-        scenarios.append(Scenario(index=index, id=sid, values=values, duration=duration))
     shown = dict(axes)
     if len(duration_axis) > 1:
         shown['duration'] = duration_axis
     shown['seed'] = seeds
-    fingerprint = hashlib.sha256(_canonical(
-        {'format': GRID_FORMAT,
-         'scenarios': [[s.id, s.values, s.duration] for s in scenarios]})).hexdigest()
-    return Grid(base=base, axes=shown, scenarios=tuple(scenarios), fingerprint=fingerprint)
+    grid = Grid(base=base, axes=shown,
+                scenarios=Scenarios(base, axes, duration_axis, seeds),
+                fingerprint=_fingerprint(base, axes, duration_axis, seeds))
+    if check:
+        grid.check()
+    return grid
+
+
+def _fingerprint(base: Mapping[str, Any], axes: Mapping[str, tuple],
+                 durations: tuple[float, ...], seeds: tuple[int, ...]) -> str:
+    """SHA-256 (hex) of what makes the scenarios: an axis of one value counts as fixed."""
+    fixed = dict(base)
+    varying = []
+    for name, values in axes.items():
+        if len(values) == 1:
+            fixed[name] = values[0]
+        else:
+            varying.append([name, list(values)])
+    return hashlib.sha256(_canonical({'format': GRID_FORMAT, 'fixed': fixed, 'axes': varying,
+                                      'durations': list(durations),
+                                      'seeds': list(seeds)})).hexdigest()
 
 
 def scenario_columns(grid: Grid) -> list[str]:
@@ -336,10 +468,12 @@ def scenario_columns(grid: Grid) -> list[str]:
 
 def describe(grid: Grid) -> str:
     """``4 scenarios (shaft_speed_rpm 2 x defect.location 2 x seed 1), 2.0 s of signal``."""
-    total = sum(s.duration for s in grid.scenarios)
+    durations = grid.axes.get('duration') or (grid.scenarios[0].duration,)
+    total = len(grid.scenarios) // len(durations) * sum(durations)
     sizes = ' x '.join(f'{n} {len(v)}' for n, v in grid.axes.items())
     return f'{len(grid.scenarios)} scenarios ({sizes}), {total:g} s of signal'
 
 
-__all__: Sequence[str] = ['Grid', 'GridError', 'Scenario', 'describe', 'load_grid',
+__all__: Sequence[str] = ['DURATION', 'MAX_DURATION_S', 'Grid', 'GridCheckStoppedError',
+                          'GridError', 'Scenario', 'Scenarios', 'describe', 'load_grid',
                           'parse_grid', 'read_grid_file', 'scenario_columns']

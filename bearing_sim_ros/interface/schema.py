@@ -94,6 +94,26 @@ class ParamSpec:
             return '[' + ', '.join(str(v) for v in value) + ']'
         return repr(value) if value == '' else str(value)
 
+    def yaml_value(self, value: Any) -> Any:
+        """Return a value as YAML loaded it, read by the package's one number rule.
+
+        YAML 1.1 (PyYAML) reads ``1e3`` or ``5E-3`` (no dot) as text; rcl's parameter parser
+        reads a number, and so does every reader of ours for a float parameter (parameter
+        files, ``--set``, grid files): such text becomes a float, anything else is left for
+        :meth:`coerce` to accept or refuse.
+
+        >>> ParamSpec('radial_load', 450.0, '').yaml_value('1e3')
+        1000.0
+        >>> ParamSpec('seed', 0, '').yaml_value('1e3')
+        '1e3'
+        """
+        if self.kind is float and isinstance(value, str):
+            try:
+                return float(value)
+            except ValueError:
+                pass
+        return value
+
     def coerce(self, value: Any) -> Any:
         """Return ``value`` as this parameter's type, or raise :class:`ParameterError`."""
         kind = self.kind
@@ -417,11 +437,7 @@ def load_param_file(path, node: str, specs: Mapping[str, ParamSpec],
             walk('', doc[key]['ros__parameters'])
     for name, value in flat.items():
         spec = specs.get(name)
-        if spec is not None and spec.kind is float and isinstance(value, str):
-            # YAML 1.1 reads 1e3 (no dot) as text; rcl's parameter parser reads a number.
-            try:
-                flat[name] = float(value)
-            except ValueError:
-                pass
+        if spec is not None:
+            flat[name] = spec.yaml_value(value)
     check(flat)
     return flat
