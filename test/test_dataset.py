@@ -337,3 +337,49 @@ def test_ctrl_c_of_the_command_keeps_a_consistent_dataset_that_the_next_run_fini
     reference = tmp_path / 'reference'
     generate(load_grid(grid), reference, workers=1, progress=False)
     assert tree(out) == tree(reference)
+
+
+@slow
+def test_a_local_worker_dies_with_its_parent(tmp_path):
+    """SIGKILL the process that started a worker: the worker ends too (it would run on)."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    import psutil
+
+    parent = subprocess.Popen(
+        [sys.executable, '-c',
+         'import concurrent.futures as cf, multiprocessing, time\n'
+         'from bearing_sim_ros.datasets.scenario import init_worker\n'
+         'if __name__ == "__main__":\n'
+         '    ctx = multiprocessing.get_context("spawn")\n'
+         '    pool = cf.ProcessPoolExecutor(1, mp_context=ctx, initializer=init_worker,\n'
+         '                                  initargs=(ctx.Event(),))\n'
+         '    pool.submit(time.sleep, 120)\n'
+         '    time.sleep(120)\n'],
+        stdout=subprocess.PIPE, text=True)
+    workers: list = []
+    try:
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline and not workers:
+            workers = [p for p in psutil.Process(parent.pid).children(recursive=True)
+                       if 'spawn_main' in ' '.join(p.cmdline())
+                       and 'resource_tracker' not in ' '.join(p.cmdline())]
+            time.sleep(0.1)
+        assert workers, 'no worker started'
+        time.sleep(1.0)                  # the worker is in its task (time.sleep)
+        parent.send_signal(signal.SIGKILL)
+        parent.wait()
+        _, alive = psutil.wait_procs(workers, timeout=10)
+        assert not alive, f'{len(alive)} worker(s) outlived their parent'
+    finally:
+        for proc in workers:
+            try:
+                proc.kill()
+            except psutil.NoSuchProcess:
+                pass
+        if parent.poll() is None:
+            parent.kill()
+            parent.wait()

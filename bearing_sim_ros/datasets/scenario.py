@@ -128,16 +128,60 @@ def set_stop(should_stop: Callable[[], bool] | None) -> Callable[[], bool] | Non
     return previous
 
 
+PR_SET_PDEATHSIG = 1
+"""``prctl`` option (linux/prctl.h): the signal the kernel sends when the parent ends."""
+
+WATCH_PARENT_S = 0.5
+"""How often a worker without ``prctl`` looks whether its parent is still there, s."""
+
+
 def init_worker(stop: Any = None) -> None:
-    """Set up a local worker process: leave Ctrl-C to the parent, watch ``stop``.
+    """Set up a local worker process: leave Ctrl-C to the parent, watch ``stop``, die with it.
 
     ``stop`` is a ``multiprocessing.Event`` the parent sets on SIGINT/SIGTERM; a worker then
-    closes its bag after the batch in progress (it is redone by the next run).
+    closes its bag after the batch in progress (it is redone by the next run). A parent that
+    is killed (SIGKILL, the OOM killer) runs no clean-up, so the worker ends itself
+    (:func:`die_with_parent`); otherwise it would finish its scenario and hold its memory
+    (about 220 MB) for nobody.
     """
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    die_with_parent()
     set_stop(stop.is_set if stop is not None else None)
+
+
+def die_with_parent() -> None:
+    """Make this process end when the process that started it ends.
+
+    Linux: ``prctl(PR_SET_PDEATHSIG, SIGKILL)``, the kernel kills it the moment the parent
+    (the thread that spawned it: the pool is fed from the caller's thread) is gone; a parent
+    already gone before the call is caught by comparing ``getppid()``. Elsewhere a daemon
+    thread polls ``getppid()`` every :data:`WATCH_PARENT_S` seconds.
+    """
+    import multiprocessing
+    import signal
+    import sys
+    import threading
+    import time
+
+    parent = multiprocessing.parent_process()
+    parent_pid = parent.pid if parent is not None and parent.pid else os.getppid()
+    if sys.platform.startswith('linux'):
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        if libc.prctl(PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0) == 0:
+            if os.getppid() != parent_pid:       # it ended before prctl took effect
+                os._exit(1)
+            return
+
+    def watch() -> None:
+        while os.getppid() == parent_pid:
+            time.sleep(WATCH_PARENT_S)
+        os._exit(1)
+
+    threading.Thread(target=watch, name='watch-parent', daemon=True).start()
 
 
 def run_scenario(task: ScenarioTask) -> dict[str, Any]:
@@ -194,4 +238,5 @@ def run_fields(scenario_id: str, environment: Mapping[str, str]) -> dict[str, st
 
 
 __all__ = ['DATASET_START_NS', 'TRUTH_FREQUENCIES', 'ScenarioTask', 'bag_files',
-           'file_digest', 'init_worker', 'read_truth', 'run_fields', 'run_scenario', 'set_stop']
+           'die_with_parent', 'file_digest', 'init_worker', 'read_truth', 'run_fields',
+           'run_scenario', 'set_stop']
