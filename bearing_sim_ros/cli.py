@@ -23,7 +23,6 @@ from __future__ import annotations
 import argparse
 from collections.abc import Mapping, Sequence
 import math
-import os
 import signal
 import sys
 
@@ -524,29 +523,66 @@ def cmd_dataset(args) -> int:
     """Generate a labelled dataset from a grid: a bag per scenario, a CSV and Parquet manifest.
 
     Scenarios already written and verified in --out are skipped; a half-written one is redone.
-    Ctrl-C stops after the batch in progress with every finished scenario kept (exit 130).
+    Ctrl-C stops after the batch in progress with every finished scenario kept (exit 130;
+    SIGTERM 143).
     """
-    from bearing_sim_ros.datasets.generate import DatasetError, generate
-    from bearing_sim_ros.datasets.grid import GridError, describe, load_grid
+    from tqdm import tqdm  # type: ignore[import-untyped]
+
+    from bearing_sim_ros.datasets.generate import DatasetError, generate, local_workers
+    from bearing_sim_ros.datasets.grid import (
+        GridCheckStoppedError,
+        GridError,
+        describe,
+        load_grid,
+    )
     from bearing_sim_ros.signals import stop_on_signals
 
+    if args.scheduler is not None and not args.scheduler.strip():
+        raise CliError('--scheduler: empty; give the address of a Dask scheduler, e.g. '
+                       'tcp://host:8786, or leave the option out to run locally')
     if args.workers is not None and args.scheduler:
         raise CliError('--workers and --scheduler: give one (the Dask cluster has its own '
                        'workers)')
     try:
-        grid = load_grid(_resolve_config(args.grid))
+        grid = load_grid(_resolve_config(args.grid), check=False)
     except GridError as err:
         raise CliError(f'{args.grid}: {err}') from None
     _creatable_parent(args.out, '--out')
-    where = f'the Dask cluster at {args.scheduler}' if args.scheduler else \
-        f'{args.workers or os.cpu_count() or 1} local worker(s)'
+
+    def note(line: str) -> None:
+        tqdm.write(f'dataset: {line}', file=sys.stderr)
+
+    if args.scheduler:
+        where = f'the Dask cluster at {args.scheduler}'
+    else:
+        workers, capped = local_workers(args.workers, len(grid.scenarios))
+        if capped:
+            note(capped)
+        where = f'{workers} local worker(s)'
     print(f'dataset: {describe(grid)}, on {where}, into {args.out}', flush=True)
     stop = stop_on_signals()
     try:
+        # The schema's cross-parameter rules over every scenario, before any work: 8 us each,
+        # seconds for a million, so with a bar (shown after a second) and the stop request.
+        with tqdm(total=len(grid.scenarios), unit='scenario', desc='checking', delay=1.0,
+                  dynamic_ncols=True, leave=False) as bar:
+            grid.check(progress=bar.update, should_stop=stop.is_set)
         summary = generate(grid, args.out, workers=args.workers, scheduler=args.scheduler,
-                           should_stop=stop.is_set)
+                           should_stop=stop.is_set, note=note)
+    except GridError as err:
+        raise CliError(f'{args.grid}: {err}') from None
+    except GridCheckStoppedError as err:
+        print(f'stopped by {signal.Signals(stop.signum or signal.SIGINT).name} while checking '
+              f'the grid ({err.checked} of {err.total} scenarios checked); nothing was '
+              'written', file=sys.stderr)
+        return 128 + (stop.signum or signal.SIGINT)
     except DatasetError as err:
         raise CliError(str(err)) from None
+    except KeyboardInterrupt:      # a second signal: out now, still in one line
+        signum = stop.signum or signal.SIGINT
+        print(f'stopped by a second {signal.Signals(signum).name}: the scenarios finished '
+              f'are kept in {args.out}; the same command finishes the rest', file=sys.stderr)
+        return 128 + signum
     finally:
         stop.restore()
     done = summary.skipped + summary.made

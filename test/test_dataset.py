@@ -339,6 +339,339 @@ def test_ctrl_c_of_the_command_keeps_a_consistent_dataset_that_the_next_run_fini
     assert tree(out) == tree(reference)
 
 
+# --- issue 24: no silent failure (rows 1, 2, 6, 7, 9, 10, 11, 12 of its table) -----------
+
+
+def one_line(err: str) -> str:
+    """Return the one error line of a refusal (no traceback), with its prefix."""
+    assert 'Traceback' not in err, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith('bearing-sim: error: '), err
+    return lines[0]
+
+
+def last_error(err: str) -> str:
+    """Return the error line that ends a run's stderr (after its progress bar), the only one."""
+    assert 'Traceback' not in err, err
+    errors = [line for line in err.splitlines() if line.startswith('bearing-sim: error: ')]
+    assert len(errors) == 1 and err.strip().endswith(errors[0]), err
+    return errors[0]
+
+
+def bearing_sim(*args: str):
+    """Popen of ``bearing-sim ARGS`` with this interpreter (own session, text pipes)."""
+    import subprocess
+    import sys
+
+    return subprocess.Popen([sys.executable, '-m', 'bearing_sim_ros.cli', *args],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
+
+
+class SilentServer:
+    """A TCP server on 127.0.0.1 that accepts and never answers (or answers ``reply``).
+
+    ``python -m http.server`` behaves so to Dask: it waits for a request line that Dask's
+    handshake never sends. ``accepted`` is set once a client connected.
+    """
+
+    def __init__(self, reply: bytes | None = None):
+        import socket
+        import threading
+
+        self.sock = socket.create_server(('127.0.0.1', 0))
+        self.port = self.sock.getsockname()[1]
+        self.accepted = threading.Event()
+        self.reply = reply
+        self.conns: list = []
+        self.thread = threading.Thread(target=self._serve, daemon=True)
+        self.thread.start()
+
+    def _serve(self):
+        while True:
+            try:
+                conn, _ = self.sock.accept()
+            except OSError:
+                return
+            self.conns.append(conn)
+            if self.reply is not None:
+                conn.sendall(self.reply)
+            self.accepted.set()
+
+    def close(self):
+        self.sock.close()
+        for conn in self.conns:
+            conn.close()
+
+
+@slow
+def test_a_scheduler_address_that_is_no_dask_scheduler_is_one_line_in_seconds(grid_file,
+                                                                                tmp_path):
+    import subprocess
+
+    server = SilentServer()       # an HTTP server: accepts, waits for a request line
+    try:
+        proc = bearing_sim('dataset', str(grid_file), '--out', str(tmp_path / 'd'),
+                           '--scheduler', f'tcp://127.0.0.1:{server.port}')
+        try:
+            _, err = proc.communicate(timeout=90)     # today: hangs 10+ min
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.communicate()
+            pytest.fail('dataset --scheduler <an HTTP server> hung')
+        assert proc.returncode == 2, err
+        line = one_line(err)
+        assert f'--scheduler tcp://127.0.0.1:{server.port}' in line
+        assert 'no Dask scheduler answered' in line, line
+    finally:
+        server.close()
+
+
+@slow
+@pytest.mark.parametrize('sig, status', [('SIGTERM', 143), ('SIGINT', 130)])
+def test_a_signal_ends_the_wait_for_a_scheduler_at_once(sig, status, grid_file, tmp_path):
+    import signal
+    import subprocess
+
+    server = SilentServer()
+    try:
+        proc = bearing_sim('dataset', str(grid_file), '--out', str(tmp_path / 'd'),
+                           '--scheduler', f'tcp://127.0.0.1:{server.port}')
+        assert server.accepted.wait(60), 'the command never connected'
+        proc.send_signal(getattr(signal, sig))
+        try:
+            _, err = proc.communicate(timeout=30)     # today: the first signal is ignored
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.communicate()
+            pytest.fail(f'{sig} did not end dataset --scheduler')
+        assert proc.returncode == status, err
+        assert 'Traceback' not in err and f'stopped by {sig}' in err, err
+    finally:
+        server.close()
+
+
+@pytest.mark.parametrize('address, fragment', [
+    ('tls://127.0.0.1:1', 'TLS'),
+    ('', '--scheduler: empty'),
+    ('   ', '--scheduler: empty'),
+])
+def test_a_scheduler_that_cannot_be_used_is_one_line(address, fragment, grid_file, reference,
+                                                     tmp_path, capsys):
+    out = tmp_path / 'd'
+    shutil.copytree(reference, out)       # today '' runs locally: nothing left to make
+    assert main(['dataset', str(grid_file), '--out', str(out), '--scheduler', address]) == 2
+    line = one_line(capsys.readouterr().err)
+    assert fragment in line, line
+
+
+def test_a_server_that_answers_what_dask_does_not_is_one_line(grid_file, tmp_path, capsys):
+    server = SilentServer(reply=b'SSH-2.0-OpenSSH_9.6\r\n' + bytes(range(256)) * 64)
+    try:
+        assert main(['dataset', str(grid_file), '--out', str(tmp_path / 'd'),
+                     '--scheduler', f'tcp://127.0.0.1:{server.port}']) == 2
+    finally:
+        server.close()
+    line = one_line(capsys.readouterr().err)
+    assert f'127.0.0.1:{server.port}' in line
+    assert not (tmp_path / 'd').exists()
+
+
+def test_a_sidecar_whose_truth_is_not_its_bags_is_redone_and_said(grid_file, reference,
+                                                                  tmp_path, capsys):
+    out = tmp_path / 'd'
+    shutil.copytree(reference, out)
+    first = manifest(out)[1]['scenario_id']
+    sidecar = out / 'bags' / f'{first}.json'
+    record = json.loads(sidecar.read_text())
+    record['truth']['bpfo_hz'] = 999.0
+    sidecar.write_text(json.dumps(record, indent=1, sort_keys=True))
+    assert main(['dataset', str(grid_file), '--out', str(out), '--workers', '1']) == 0
+    captured = capsys.readouterr()
+    assert '3 already done, 1 made' in captured.out, captured.out
+    notes = [line for line in captured.err.splitlines() if first in line]
+    assert len(notes) == 1 and 'truth' in notes[0] and 'redo' in notes[0], captured.err
+    assert 999.0 not in [float(r['bpfo_hz']) for r in manifest(out)]
+    assert tree(out) == tree(reference)
+
+
+def test_a_directory_in_use_by_another_run_is_refused_at_once(grid_file, reference, tmp_path,
+                                                              capsys):
+    import subprocess
+    import sys
+
+    out = tmp_path / 'd'
+    shutil.copytree(reference, out)
+    # Another run's hold on DIR/.lock: an OS lock (flock) and the holder's pid in the file.
+    holder = subprocess.Popen(
+        [sys.executable, '-c', 'import fcntl, os, sys, time\n'
+         f'fh = open({str(out / ".lock")!r}, "a+")\n'
+         'fcntl.flock(fh, fcntl.LOCK_EX)\n'
+         'fh.truncate(0); fh.write(f"{os.getpid()}\\n"); fh.flush()\n'
+         'print("locked", flush=True); time.sleep(120)\n'],
+        stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline().strip() == 'locked'
+        before = tree(out)
+        assert main(['dataset', str(grid_file), '--out', str(out), '--workers', '1']) == 2
+        line = one_line(capsys.readouterr().err)
+        assert f'{out} is in use by another run (pid {holder.pid})' in line, line
+        assert tree(out) == before
+    finally:
+        holder.kill()
+        holder.wait()
+    # The holder is gone (killed): its lock went with it; the pid left in the file is stale.
+    assert main(['dataset', str(grid_file), '--out', str(out), '--workers', '1']) == 0
+    err = capsys.readouterr().err
+    assert f'pid {holder.pid}' in err and 'taking it over' in err, err
+    assert tree(out) == tree(reference)      # the lock file goes with the run
+
+
+@slow
+def test_two_runs_into_one_directory_one_is_refused(grid_file, tmp_path):
+    out = tmp_path / 'd'
+    slow_grid = tmp_path / 'slow.yaml'
+    slow_grid.write_text(GRID_TEXT.replace('duration: 0.5', 'duration: 30.0'))
+    first = bearing_sim('dataset', str(slow_grid), '--out', str(out), '--workers', '1')
+    try:
+        import time
+
+        deadline = time.monotonic() + 60
+        while not (out / '.partial').exists() and time.monotonic() < deadline:
+            time.sleep(0.05)
+        second = bearing_sim('dataset', str(slow_grid), '--out', str(out), '--workers', '1')
+        _, err = second.communicate(timeout=60)
+        assert second.returncode == 2, err
+        assert f'is in use by another run (pid {first.pid})' in one_line(err)
+        assert first.poll() is None          # the first one goes on
+    finally:
+        first.kill()
+        first.communicate()
+
+
+def test_a_manifest_that_cannot_be_written_is_one_line_and_keeps_the_bags(grid_file, reference,
+                                                                          tmp_path, capsys):
+    out = tmp_path / 'd'
+    shutil.copytree(reference, out)
+    (out / 'manifest.csv').unlink()
+    (out / 'manifest.csv').mkdir()            # e.g. a full disk: the file cannot be written
+    assert main(['dataset', str(grid_file), '--out', str(out), '--workers', '1']) == 2
+    line = last_error(capsys.readouterr().err)
+    assert 'manifest.csv' in line and 'Errno' not in line, line
+    assert 'the 4 bags are kept' in line and 'the same command' in line, line
+    assert len(list((out / 'bags').glob('*.json'))) == 4
+
+
+def test_a_damaged_dataset_record_keeps_the_bags_and_is_rebuilt(grid_file, reference, tmp_path,
+                                                                 capsys):
+    out = tmp_path / 'd'
+    shutil.copytree(reference, out)
+    kept = {p.name: p.stat().st_ino for p in (out / 'bags').rglob('*.mcap')}
+    (out / 'dataset.json').write_text('{"fingerprint": "abc", trunc')
+    assert main(['dataset', str(grid_file), '--out', str(out), '--workers', '1']) == 0
+    captured = capsys.readouterr()
+    assert 'damaged' in captured.err and 'dataset.json.damaged' in captured.err, captured.err
+    assert '4 already done, none to make' in captured.out, captured.out
+    assert {p.name: p.stat().st_ino for p in (out / 'bags').rglob('*.mcap')} == kept
+    assert (out / 'dataset.json.damaged').read_text() == '{"fingerprint": "abc", trunc'
+    (out / 'dataset.json.damaged').unlink()
+    assert tree(out) == tree(reference)
+
+
+def test_a_damaged_dataset_record_of_another_grid_is_refused_and_keeps_the_bags(
+        reference, tmp_path, capsys):
+    out = tmp_path / 'd'
+    shutil.copytree(reference, out)
+    (out / 'dataset.json').write_text('not json')
+    other = tmp_path / 'other.yaml'
+    other.write_text(GRID_TEXT.replace('[1750, 1797]', '[1750, 1772]'))
+    before = tree(out)
+    assert main(['dataset', str(other), '--out', str(out), '--workers', '1']) == 2
+    line = one_line(capsys.readouterr().err)
+    assert 'dataset.json is damaged' in line and 'kept' in line, line
+    assert 'the grid it was made from' in line, line
+    assert tree(out) == before
+
+
+def test_workers_are_capped_to_what_starts_and_said(grid_file, reference, tmp_path, capsys):
+    out = tmp_path / 'd'
+    shutil.copytree(reference, out)
+    cap = min(len(os.sched_getaffinity(0)), 4)
+    assert main(['dataset', str(grid_file), '--out', str(out), '--workers', '1000']) == 0
+    captured = capsys.readouterr()
+    assert f'on {cap} local worker(s)' in captured.out, captured.out
+    notes = [line for line in captured.err.splitlines() if '--workers 1000' in line]
+    assert len(notes) == 1 and f'capped at {cap}' in notes[0], captured.err
+
+
+@pytest.mark.parametrize('text, expected', [
+    ('grid:\n  radial_load: [450]\nduration: 1.0e+300\n',
+     'duration: 1e+300 is out of range: float in (0, 86400] s'),
+    ('grid:\n  radial_load: [450]\nduration: 1.0e+7\n',
+     'duration: 10000000.0 is out of range: float in (0, 86400] s'),
+    ('grid:\n  radial_load: [450]\nduration: [1, 1e+9]\n',
+     'duration[1]: 1000000000.0 is out of range: float in (0, 86400] s'),
+    ('grid:\n  radial_load: [450]\nduration: .inf\n', 'duration: must be finite'),
+    ('grid:\n  radial_load: [450]\nduration: true\n', 'duration: expected a number'),
+    ('grid:\n  radial_load: [450]\nduration: ten\n', 'duration: expected a number'),
+])
+def test_a_duration_out_of_range_is_refused_with_its_range(text, expected, tmp_path, capsys):
+    grid = tmp_path / 'grid.yaml'
+    grid.write_text(text)
+    out = tmp_path / 'dataset'
+    assert main(['dataset', str(grid), '--out', str(out)]) == 2
+    line = one_line(capsys.readouterr().err)
+    assert expected in line, line
+    assert not out.exists()
+
+
+def test_a_grid_reads_numbers_as_parameter_files_do(tmp_path):
+    from bearing_sim_ros.model.params import load_param_file
+
+    grid = tmp_path / 'grid.yaml'
+    grid.write_text('base:\n  radial_load: 1e3\ngrid:\n  shaft_speed_rpm: [1.75e3, 18E2]\n'
+                    'duration: 1e1\n')
+    params = tmp_path / 'params.yaml'
+    params.write_text('bearing_sim:\n  ros__parameters:\n    radial_load: 1e3\n'
+                      '    shaft_speed_rpm: 18E2\n')
+    loaded = load_grid(grid)
+    assert loaded.base['radial_load'] == load_param_file(params)['radial_load'] == 1000.0
+    assert loaded.axes['shaft_speed_rpm'] == (1750.0, 1800.0)
+    assert {s.duration for s in loaded.scenarios} == {10.0}
+
+
+@slow
+def test_a_grid_of_a_million_scenarios_starts_at_once_and_stops_on_a_signal(tmp_path):
+    import signal
+    import time
+
+    import psutil
+
+    grid = tmp_path / 'grid.yaml'
+    speeds = ', '.join(str(1000 + k) for k in range(100))
+    loads = ', '.join(str(400 + k) for k in range(100))
+    grid.write_text(f'grid:\n  shaft_speed_rpm: [{speeds}]\n  radial_load: [{loads}]\n'
+                    f'duration: 0.1\nseeds: [{", ".join(str(k) for k in range(100))}]\n')
+    out = tmp_path / 'd'
+    proc = bearing_sim('dataset', str(grid), '--out', str(out), '--workers', '1')
+    try:
+        deadline = time.monotonic() + 90             # today: ~115 s before the first one
+        while not list((out / 'bags').glob('*.json')) and proc.poll() is None \
+                and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert list((out / 'bags').glob('*.json')), 'no scenario done in 90 s'
+        rss = psutil.Process(proc.pid).memory_info().rss
+        assert rss < 600e6, f'{rss / 1e6:.0f} MB'       # today ~1 GB
+        proc.send_signal(signal.SIGTERM)
+        _, err = proc.communicate(timeout=30)          # today ~67 s
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
+    assert proc.returncode == 143, err
+    assert 'stopped by SIGTERM' in err and 'Traceback' not in err, err
+
+
 @slow
 def test_a_local_worker_dies_with_its_parent(tmp_path):
     """SIGKILL the process that started a worker: the worker ends too (it would run on)."""
@@ -383,3 +716,37 @@ def test_a_local_worker_dies_with_its_parent(tmp_path):
         if parent.poll() is None:
             parent.kill()
             parent.wait()
+
+
+@slow
+def test_sigkill_of_the_command_takes_its_workers_and_tracker_with_it(tmp_path):
+    import signal
+    import time
+
+    import psutil
+
+    grid = tmp_path / 'grid.yaml'
+    grid.write_text('grid:\n  shaft_speed_rpm: [1750, 1772, 1797, 1760]\n'
+                    '  defect.location: [none, outer]\nduration: 20.0\n')
+    proc = bearing_sim('dataset', str(grid), '--out', str(tmp_path / 'd'), '--workers', '2')
+    children: list = []
+    try:
+        deadline = time.monotonic() + 90
+        while time.monotonic() < deadline and len(children) < 3:     # 2 workers, a tracker
+            children = psutil.Process(proc.pid).children(recursive=True)
+            time.sleep(0.1)
+        assert len(children) >= 3, children
+        time.sleep(2.0)
+        proc.send_signal(signal.SIGKILL)
+        proc.wait(timeout=30)      # not communicate(): a surviving worker holds the pipes
+        _, alive = psutil.wait_procs(children, timeout=15)
+        assert not alive, [p.cmdline() for p in alive]
+    finally:
+        for child in children:
+            try:
+                child.kill()
+            except psutil.NoSuchProcess:
+                pass
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()

@@ -11,14 +11,16 @@ Layout of a dataset directory (docs/DATASETS.md)::
     DIR/manifest.csv, .parquet   one row per scenario, written when every scenario is done
 
 A scenario is done when its sidecar exists, every file it lists has that size and SHA-256,
-and the bag opens (:class:`~bearing_sim_ros.bag.reader.BagReader` checks every chunk).
-Every file is written under a temporary name and renamed, so a file that exists is whole.
+the bag opens (:class:`~bearing_sim_ros.bag.reader.BagReader` checks every chunk) and its
+ground truth is the sidecar's. Every file is written under a temporary name and renamed, so a
+file that exists is whole.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping
 import csv
+import itertools
 import json
 import os
 from pathlib import Path
@@ -65,37 +67,57 @@ def write_sidecar(out: Path, scenario: Scenario, result: Mapping[str, Any]) -> d
     return record
 
 
-def verified_sidecar(out: Path, scenario: Scenario) -> dict[str, Any] | None:
-    """Return the sidecar of a scenario whose bag is complete and intact, else None.
+def check_sidecar(out: Path, scenario: Scenario) -> tuple[dict[str, Any] | None, str | None]:
+    """Return ``(sidecar, None)`` for a scenario whose bag is complete and intact.
 
+    Else ``(None, problem)``: ``problem`` is None when there is no sidecar (the scenario was
+    never finished: nothing to tell), or what is wrong with the finished one, for the user.
     Checks: the sidecar reads and names this scenario (same id, parameters and duration);
     the bag directory holds exactly the files it lists, each of the listed size and SHA-256;
-    the bag opens and its ground truth reads (every chunk checked).
+    the bag opens (every chunk checked) and its ground truth is the one the sidecar gives
+    (the manifest's labels are the sidecar's, so a sidecar edited by hand must not count).
     """
     from bearing_sim_ros.bag.errors import BagError
 
     from .scenario import read_truth
 
+    path = sidecar_path(out, scenario.id)
     try:
-        record = json.loads(sidecar_path(out, scenario.id).read_text())
+        record = json.loads(path.read_text())
+    except FileNotFoundError:
+        return None, None
     except (OSError, ValueError):
-        return None
+        return None, f'its sidecar {path.name} does not read as JSON'
     if not isinstance(record, dict) or record.get('id') != scenario.id \
             or record.get('values') != scenario.values \
             or record.get('duration') != scenario.duration:
-        return None
+        return None, f'its sidecar {path.name} names other parameters'
     bag = bag_dir(out, scenario.id)
     try:
         files = bag_files(bag)
     except OSError:
-        return None
+        return None, 'its bag is missing'
     if {k: list(v) for k, v in files.items()} != record.get('files'):
-        return None
+        return None, "its bag's files differ from its sidecar's list (size or SHA-256)"
     try:
-        read_truth(bag)
-    except (BagError, ValueError, OSError, KeyError):
-        return None
-    return record
+        truth = read_truth(bag)
+    except (BagError, ValueError, OSError, KeyError) as err:
+        return None, f'its bag does not read ({err})'
+    if truth != record.get('truth'):
+        keys = sorted(k for k in truth if truth[k] != (record.get('truth') or {}).get(k))
+        return None, (f"its sidecar's truth ({', '.join(keys) or 'its keys'}) differs from "
+                      "the bag's own ground truth")
+    return record, None
+
+
+def verified_sidecar(out: Path, scenario: Scenario) -> dict[str, Any] | None:
+    """Return the sidecar of a scenario whose bag is complete and intact, else None."""
+    return check_sidecar(out, scenario)[0]
+
+
+def read_sidecar(out: Path, scenario: Scenario) -> dict[str, Any]:
+    """Read a sidecar written or verified by this run (for the manifest)."""
+    return json.loads(sidecar_path(out, scenario.id).read_text())
 
 
 def mcap_name(files: Mapping[str, Any]) -> str:
@@ -131,28 +153,52 @@ def manifest_row(grid: Grid, scenario: Scenario, record: Mapping[str, Any]) -> d
     return row
 
 
-def write_manifest(out: Path, grid: Grid, rows: Sequence[Mapping[str, Any]]) -> tuple[Path, Path]:
+MANIFEST_BATCH = 65536
+"""Rows held in memory at a time while the manifest is written (a Parquet row group)."""
+
+
+def write_manifest(out: Path, grid: Grid, rows: Iterable[Mapping[str, Any]]
+                   ) -> tuple[Path, Path]:
     """Write ``manifest.csv`` and ``manifest.parquet`` (same columns, same values).
 
-    CSV numbers are Python's shortest round-trip text, so both files read back equal.
+    ``rows`` is consumed once, :data:`MANIFEST_BATCH` at a time, so a manifest of a million
+    rows never holds them all. CSV numbers are Python's shortest round-trip text, so both
+    files read back equal. Both are written under temporary names and renamed; on an error
+    (``OSError``: a full disk, a directory in the way) the temporary files are removed.
     """
-    import io
-
     import pyarrow as pa  # type: ignore[import-untyped]
     import pyarrow.parquet as pq  # type: ignore[import-untyped]
 
     columns = manifest_columns(grid)
-    text = io.StringIO()
-    writer = csv.writer(text, lineterminator='\n')
-    writer.writerow(columns)
-    for row in rows:
-        writer.writerow([_csv_value(row[c]) for c in columns])
     csv_path, parquet_path = out / MANIFEST_CSV, out / MANIFEST_PARQUET
-    write_atomic(csv_path, text.getvalue().encode())
-    table = pa.table({c: [row[c] for row in rows] for c in columns})
-    buffer = pa.BufferOutputStream()
-    pq.write_table(table, buffer)
-    write_atomic(parquet_path, buffer.getvalue().to_pybytes())
+    csv_tmp = csv_path.with_name(f'.{csv_path.name}.tmp')
+    parquet_tmp = parquet_path.with_name(f'.{parquet_path.name}.tmp')
+    parquet = None
+    try:
+        with open(csv_tmp, 'w', newline='', encoding='utf-8') as text:
+            writer = csv.writer(text, lineterminator='\n')
+            writer.writerow(columns)
+            iterator = iter(rows)
+            while batch := list(itertools.islice(iterator, MANIFEST_BATCH)):
+                for row in batch:
+                    writer.writerow([_csv_value(row[c]) for c in columns])
+                table = pa.table({c: [row[c] for row in batch] for c in columns},
+                                 schema=None if parquet is None else parquet.schema)
+                if parquet is None:
+                    parquet = pq.ParquetWriter(str(parquet_tmp), table.schema)
+                parquet.write_table(table)
+        if parquet is None:
+            raise ValueError('a manifest of no rows')
+        parquet.close()
+        parquet = None
+        os.replace(csv_tmp, csv_path)
+        os.replace(parquet_tmp, parquet_path)
+    except BaseException:
+        if parquet is not None:
+            parquet.close()
+        csv_tmp.unlink(missing_ok=True)
+        parquet_tmp.unlink(missing_ok=True)
+        raise
     return csv_path, parquet_path
 
 
@@ -163,5 +209,6 @@ def _csv_value(value: Any) -> Any:
 
 
 __all__ = ['BAGS', 'DATASET_RECORD', 'MANIFEST_CSV', 'MANIFEST_PARQUET', 'PARTIAL',
-           'bag_dir', 'manifest_columns', 'manifest_row', 'sidecar_path', 'verified_sidecar',
-           'write_atomic', 'write_manifest', 'write_sidecar']
+           'bag_dir', 'check_sidecar', 'manifest_columns', 'manifest_row', 'read_sidecar',
+           'sidecar_path', 'verified_sidecar', 'write_atomic', 'write_manifest',
+           'write_sidecar']
