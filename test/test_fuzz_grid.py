@@ -42,9 +42,38 @@ OTHER_TEXT = st.sampled_from(['true', 'false', 'null', '~', 'outer', 'inner', 'n
                               '{a: 1}', 'abc', "''"])
 SCALAR_TEXT = st.one_of(NUMBER_TEXT, OTHER_TEXT)
 GOOD_KEYS = ['shaft_speed_rpm', 'radial_load', 'defect.location']
-KEYS = st.one_of(st.sampled_from(GOOD_KEYS),
-                 st.sampled_from(['shaft_sped_rpm', 'seed', 'Radial_load',
-                                  '1', 'defect', 'defect.colour']))
+BAD_KEYS = st.sampled_from(['shaft_sped_rpm', 'seed', 'Radial_load', '1', 'defect',
+                            'defect.colour'])
+# Values in range, spelled as users spell them (1e3 is text to YAML 1.1, a number to us).
+GOOD_TEXT = {
+    'shaft_speed_rpm': st.one_of(st.floats(60.0, 12000.0).map(repr),
+                                 st.integers(60, 12000).map(str),
+                                 st.sampled_from(['1e3', '1.75e3', '6E1', '1.2e4'])),
+    'radial_load': st.one_of(st.floats(10.0, 4000.0).map(repr), st.integers(10, 4000).map(str),
+                             st.sampled_from(['1e3', '4e3', '1E1'])),
+    'defect.location': st.sampled_from(['none', 'outer', 'inner', 'ball']),
+    'duration': st.one_of(st.floats(1e-6, 86400.0).map(repr),
+                          st.sampled_from(['1e3', '8.64e4', '1', '0.5', '2.5e-1'])),
+    'seed': st.one_of(st.integers(0, 2**31 - 1).map(str), st.sampled_from(['0x10', '7.0'])),
+}
+
+
+RARE = st.sampled_from([False] * 9 + [True])
+"""True one time in ten (``st.integers(0, 9) == 0`` is far likelier: hypothesis favours 0)."""
+
+
+def mostly(good, bad=SCALAR_TEXT):
+    """Return a strategy giving ``good`` nine times in ten, ``bad`` (any scalar's text) else.
+
+    (Not ``st.one_of(good, ..., bad)``: one_of flattens nested one_ofs, and the many branches
+    of SCALAR_TEXT would win.)
+    """
+    return RARE.flatmap(lambda rare: bad if rare else good)
+
+
+def often(draw) -> bool:
+    """Return True nine times in ten."""
+    return not draw(RARE)
 
 
 def yaml_scalar(text: str):
@@ -89,19 +118,40 @@ def allowed(name: str, value) -> bool:
 def grid_files(draw):
     """YAML text of a grid file and what the oracle knows of it: (text, valid, count)."""
     lines, valid, count = [], True, 1
-    axes = draw(st.lists(KEYS, min_size=0, max_size=3))
-    if draw(st.booleans()):
+    # The axes: a key twice one time in ten (a duplicate the loader refuses).
+    axes = draw(st.lists(mostly(st.sampled_from(GOOD_KEYS), BAD_KEYS),
+                         min_size=0 if draw(RARE) else 1, max_size=3,
+                         unique=often(draw)))
+    # base: mostly parameters that are no axis (one of them, one time in ten).
+    spare = [k for k in GOOD_KEYS if k not in axes] or GOOD_KEYS
+    base_keys = draw(st.lists(st.sampled_from(spare if often(draw) else GOOD_KEYS),
+                              max_size=2, unique=True)) if draw(st.booleans()) else []
+    if base_keys:
+        lines.append('base:')
+        for key in base_keys:
+            if draw(RARE):            # a list in base: is an axis
+                lines.append(f'  {key}: [{draw(GOOD_TEXT[key])}]')
+                valid = False
+                continue
+            text = draw(mostly(GOOD_TEXT[key]))
+            lines.append(f'  {key}: {text}')
+            loaded = yaml_scalar(text)
+            if isinstance(loaded, (list, dict)) or not allowed(key, loaded):
+                valid = False
+    if often(draw):
         lines.append('grid:')
         seen = set()
         for key in axes:
-            values = draw(st.lists(SCALAR_TEXT, min_size=0, max_size=3))
-            if draw(st.integers(0, 9)) == 0:           # an axis that is not a list
+            good = GOOD_TEXT.get(key, SCALAR_TEXT)
+            values = draw(st.lists(mostly(good), min_size=1 if often(draw) else 0,
+                                   max_size=3))
+            if draw(RARE) and draw(st.booleans()):           # an axis that is not a list
                 lines.append(f'  {key}: {values[0] if values else "450"}')
                 valid = False
                 continue
             lines.append(f'  {key}: [{", ".join(values)}]')
-            if key in seen or key not in GOOD_KEYS or not values:
-                valid = False
+            if key in seen or key not in GOOD_KEYS or not values or key in base_keys:
+                valid = False           # twice, unknown, empty, or also in base:
                 continue
             seen.add(key)
             loaded = [yaml_scalar(v) for v in values]
@@ -116,13 +166,14 @@ def grid_files(draw):
             valid = False
     else:
         valid = False                                   # no grid: at all
-    has_duration = draw(st.booleans())
+    has_duration = often(draw)
     if has_duration:
-        durations = draw(st.lists(NUMBER_TEXT, min_size=1, max_size=2))
+        durations = draw(st.lists(mostly(GOOD_TEXT['duration']), min_size=1, max_size=2))
         as_list = len(durations) > 1 or draw(st.booleans())
         lines.append('duration: ' + (f'[{", ".join(durations)}]' if as_list else durations[0]))
         loaded = [yaml_scalar(d) for d in durations]
-        if not all(allowed('duration', d) for d in loaded):
+        if not all(not isinstance(d, (list, dict)) and allowed('duration', d)
+                   for d in loaded):
             valid = False
         elif len({float(as_number(d)) for d in loaded}) != len(loaded):
             valid = False
@@ -130,15 +181,15 @@ def grid_files(draw):
     else:
         valid = False
     if draw(st.booleans()):
-        seeds = draw(st.lists(NUMBER_TEXT, min_size=1, max_size=3))
+        seeds = draw(st.lists(mostly(GOOD_TEXT['seed']), min_size=1, max_size=3))
         lines.append(f'seeds: [{", ".join(seeds)}]')
         loaded = [yaml_scalar(s) for s in seeds]
-        if not all(allowed('seed', s) for s in loaded) \
+        if not all(not isinstance(s, (list, dict)) and allowed('seed', s) for s in loaded) \
                 or len({int(s) for s in loaded}) != len(loaded):
             valid = False
         else:
             count *= len(seeds)
-    if draw(st.integers(0, 9)) == 0:
+    if draw(RARE):
         extras = ['speeds: [1]', 'base: 3', 'base: {seed: 1}', 'base: [1]']
         if has_duration:
             extras.append('duration: 1')        # the key given twice
