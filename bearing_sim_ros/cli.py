@@ -595,8 +595,8 @@ def cmd_dataset(args) -> int:
     if summary.failed:
         first_id, first_error = summary.failed[0]
         raise CliError(f'{len(summary.failed)} of {summary.scenarios} scenarios failed (the '
-                       f'others are kept; the same command retries them): {first_id}: '
-                       f'{first_error}')
+                       'others are kept; once the cause is fixed the same command makes only '
+                       f'these): {first_id}: {first_error}')
     rate = summary.simulated_s / summary.wall_s if summary.wall_s > 0 else math.inf
     made = f'{summary.made} made: {summary.simulated_s:g} s of signal in {summary.wall_s:.1f} s ' \
         f'wall, {rate:.1f}x real time' if summary.made else 'none to make'

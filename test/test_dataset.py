@@ -750,3 +750,19 @@ def test_sigkill_of_the_command_takes_its_workers_and_tracker_with_it(tmp_path):
         if proc.poll() is None:
             proc.kill()
             proc.communicate()
+
+
+def test_a_grid_whose_longest_bag_cannot_fit_the_disk_is_refused_before_any_work(
+        grid_file, tmp_path, capsys, monkeypatch):
+    import collections
+    import shutil as shutil_module
+
+    usage = collections.namedtuple('usage', 'total used free')
+    monkeypatch.setattr(shutil_module, 'disk_usage', lambda path: usage(10**9, 10**9, 10**4))
+    out = tmp_path / 'd'
+    assert main(['dataset', str(grid_file), '--out', str(out), '--workers', '1']) == 2
+    line = one_line(capsys.readouterr().err)
+    # Today: every scenario fails naming --duration, "the same command retries them".
+    assert 'duration: a scenario of 0.5 s at 12000 Hz takes up to 0.048 MB' in line, line
+    assert '--duration' not in line and 'retries' not in line, line
+    assert not out.exists()

@@ -207,6 +207,37 @@ class DirectoryLock:
             self._fd = None
 
 
+def _size(nbytes: float) -> str:
+    return f'{nbytes / 1e9:.3g} GB' if nbytes >= 1e9 else f'{nbytes / 1e6:.3g} MB'
+
+
+def check_room(out: Path, grid: Grid) -> None:
+    """Refuse, before any work, a grid whose longest scenario's bag cannot fit the disk.
+
+    The bound is ``simulate``'s (:func:`~bearing_sim_ros.offline.simulate_bag` checks each
+    bag the same way): the longest duration at the highest sample rate, uncompressed. Without
+    it every scenario would fail alike, each naming ``--duration``, which was never given.
+
+    Raises
+    ------
+    DatasetError
+        Naming ``duration``, the bag's size and the free space.
+    """
+    from bearing_sim_ros.model.params import SPEC_BY_NAME
+    from bearing_sim_ros.offline import BYTES_PER_SAMPLE
+
+    durations = grid.axes.get('duration') or (grid.scenarios[0].duration,)
+    rates = grid.axes.get('sample_rate') \
+        or (grid.base.get('sample_rate', SPEC_BY_NAME['sample_rate'].default),)
+    duration, rate = max(durations), max(rates)
+    need = duration * rate * BYTES_PER_SAMPLE
+    free = shutil.disk_usage(out).free
+    if need > free:
+        raise DatasetError(f'duration: a scenario of {duration:g} s at {rate} Hz takes up to '
+                           f'{_size(need)} (uncompressed) and {out} has {_size(free)} free; '
+                           'free some space or shorten duration')
+
+
 def _same_grid(record: Mapping[str, Any], grid: Grid) -> bool:
     """Whether a ``dataset.json`` was made from ``grid`` (format 1 records too)."""
     from .grid import GRID_FORMAT
@@ -659,6 +690,7 @@ def generate(grid: Grid, out: str | os.PathLike, workers: int | None = None,
                 summary.interrupted = True
                 return summary
             dask = _Dask(scheduler)
+        check_room(out, grid)
         record = prepare_output(out, grid, tell)
         env = record['environment']
         work_dir = None if dask is not None else str(out / PARTIAL)
@@ -782,5 +814,5 @@ def _run(grid: Grid, out: Path, env: Mapping[str, str], work_dir: str | None,
 
 
 __all__ = ['LOCK', 'MANIFEST_PARQUET', 'DatasetError', 'DatasetSummary', 'DirectoryLock',
-           'environment', 'generate', 'local_workers', 'prepare_output', 'probe_scheduler',
-           'usable_cores']
+           'check_room', 'environment', 'generate', 'local_workers', 'prepare_output',
+           'probe_scheduler', 'usable_cores']

@@ -224,7 +224,10 @@ def run_scenario(task: ScenarioTask) -> dict[str, Any]:
             result['data'] = {name: (Path(bag) / name).read_bytes() for name in files}
         return result
     except (OfflineError, BagError, ParameterError, ValueError, OSError) as err:
-        return {'id': task.id, 'status': 'failed', 'error': str(err)}
+        error = str(err)
+        if isinstance(err, OfflineError) and error.startswith('--duration '):
+            error = error[2:]           # the grid's key: a dataset has no --duration option
+        return {'id': task.id, 'status': 'failed', 'error': error}
     finally:
         if temporary is not None:
             shutil.rmtree(temporary, ignore_errors=True)
