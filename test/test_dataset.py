@@ -766,3 +766,20 @@ def test_a_grid_whose_longest_bag_cannot_fit_the_disk_is_refused_before_any_work
     assert 'duration: a scenario of 0.5 s at 12000 Hz takes up to 0.048 MB' in line, line
     assert '--duration' not in line and 'retries' not in line, line
     assert not out.exists()
+
+
+def test_a_dataset_of_the_per_scenario_fingerprint_format_is_still_resumed(grid_file, reference,
+                                                                           tmp_path, capsys):
+    """A ``dataset.json`` of format 1 (made before the grid was enumerated lazily) resumes."""
+    grid = load_grid(grid_file)
+    out = tmp_path / 'd'
+    shutil.copytree(reference, out)
+    record = json.loads((out / 'dataset.json').read_text())
+    record.update(format=1, fingerprint=grid.legacy_fingerprint())
+    (out / 'dataset.json').write_text(json.dumps(record, indent=1, sort_keys=True))
+    assert main(['dataset', str(grid_file), '--out', str(out), '--workers', '1']) == 0
+    assert '4 already done, none to make' in capsys.readouterr().out
+    record['fingerprint'] = 'f' * 64                 # another grid's, of format 1
+    (out / 'dataset.json').write_text(json.dumps(record, indent=1, sort_keys=True))
+    assert main(['dataset', str(grid_file), '--out', str(out), '--workers', '1']) == 2
+    assert 'holds the dataset of a different grid' in one_line(capsys.readouterr().err)

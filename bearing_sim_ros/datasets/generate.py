@@ -34,7 +34,7 @@ import shutil
 import time
 from typing import Any
 
-from .grid import Grid, Scenario
+from .grid import GRID_FORMAT, Grid, Scenario
 from .manifest import (
     BAGS,
     DATASET_RECORD,
@@ -240,8 +240,6 @@ def check_room(out: Path, grid: Grid) -> None:
 
 def _same_grid(record: Mapping[str, Any], grid: Grid) -> bool:
     """Whether a ``dataset.json`` was made from ``grid`` (format 1 records too)."""
-    from .grid import GRID_FORMAT
-
     if record.get('format') == GRID_FORMAT:
         return record['fingerprint'] == grid.fingerprint
     return record.get('format') == 1 and record['fingerprint'] == grid.legacy_fingerprint()
@@ -332,7 +330,7 @@ def prepare_output(out: Path, grid: Grid,
             return _rebuild_record(out, grid, 'not JSON', note)
         except (KeyError, TypeError, AttributeError):
             return _rebuild_record(out, grid, 'a field is missing', note)
-        if not isinstance(format_, int) or format_ > 2:
+        if not isinstance(format_, int) or format_ > GRID_FORMAT:
             raise DatasetError(f'--out {out}: {DATASET_RECORD} is of format {format_!r}, '
                                'made by a newer bearing_sim_ros; use that version')
         if not _same_grid(record, grid):
