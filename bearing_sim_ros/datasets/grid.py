@@ -37,6 +37,7 @@ from pathlib import Path
 from typing import Any, overload
 
 from bearing_sim_ros.interface.schema import ParamSpec
+from bearing_sim_ros.interface.yamlfile import YamlFileError, load_yaml
 from bearing_sim_ros.model.params import SPEC_BY_NAME, ParameterError, validate
 
 TOP_KEYS = ('base', 'grid', 'duration', 'seeds')
@@ -243,30 +244,6 @@ class Grid:
             progress(len(scenarios) % CHECK_EVERY or min(len(scenarios), CHECK_EVERY))
 
 
-class _UniqueKeyLoader:
-    """A YAML SafeLoader that refuses a key given twice in one mapping (PyYAML keeps the last)."""
-
-    @staticmethod
-    def make():
-        import yaml
-
-        class Loader(yaml.SafeLoader):
-            pass
-
-        def construct_mapping(loader, node, deep=False):
-            seen: set = set()
-            for key_node, _ in node.value:
-                key = loader.construct_object(key_node, deep=True)
-                if key in seen:
-                    raise GridError(f'line {key_node.start_mark.line + 1}: key {key!r} is given '
-                                    'twice (a duplicate axis or parameter)')
-                seen.add(key)
-            return yaml.SafeLoader.construct_mapping(loader, node, deep)
-
-        Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, construct_mapping)
-        return Loader
-
-
 def read_grid_file(path: str | Path) -> dict[str, Any]:
     """Read a grid file into a mapping (YAML; a key given twice is refused).
 
@@ -275,8 +252,6 @@ def read_grid_file(path: str | Path) -> dict[str, Any]:
     GridError
         Missing or unreadable file, not YAML, not a mapping, a duplicate key.
     """
-    import yaml
-
     try:
         text = Path(path).read_text(encoding='utf-8')
     except FileNotFoundError:
@@ -286,12 +261,9 @@ def read_grid_file(path: str | Path) -> dict[str, Any]:
     except UnicodeDecodeError:
         raise GridError('not a text file') from None
     try:
-        doc = yaml.load(text, Loader=_UniqueKeyLoader.make())  # noqa: S506 - a SafeLoader
-    except yaml.YAMLError as err:
-        mark = getattr(err, 'problem_mark', None)
-        line = f' (line {mark.line + 1})' if mark is not None else ''
-        raise GridError(f'not valid YAML{line}: {getattr(err, "problem", None) or err}') \
-            from None
+        doc = load_yaml(text, hint='a duplicate axis or parameter')
+    except YamlFileError as err:
+        raise GridError(str(err)) from None
     if not isinstance(doc, dict):
         raise GridError('not a grid: expected a mapping with ' + ', '.join(TOP_KEYS))
     return doc
