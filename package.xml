@@ -26,9 +26,8 @@
 
   <!-- rosdep keys (rosdep/python.yaml); copies in test/data/rosdistro/. The Python `mcap`,
        `dask`/`distributed` (bearing-sim dataset) and `pyarrow` (its Parquet manifest)
-       libraries have no rosdep key, and `plotly` (bearing-sim report) is not declared either
-       (its key was not looked up): install them with pip at the versions pinned in
-       requirements.txt (docs/ROS.md). -->
+       libraries have no rosdep key, nor has `plotly` (bearing-sim report): install them
+       with pip at the versions pinned in requirements.txt (docs/ROS.md). -->
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-numba</exec_depend>
@@ -40,6 +39,7 @@
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-pytest-timeout</test_depend>
   <test_depend>python3-hypothesis</test_depend>
+  <test_depend>python3-psutil</test_depend>
   <test_depend>python3-ruff-pip</test_depend>
   <test_depend>mcap-ros2-support</test_depend>
 

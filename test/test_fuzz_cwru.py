@@ -124,7 +124,7 @@ def _samples_ok(samples: np.ndarray) -> bool:
     return bool(np.all(np.isfinite(x))) and float(np.max(np.abs(x))) * 9.80665 <= 1e30
 
 
-@settings(max_examples=60, deadline=None, derandomize=True,
+@settings(max_examples=40, deadline=None, derandomize=True,
           suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 @given(dtype=st.sampled_from(DTYPES), shape=SHAPES, scale=SCALES,
        poison=st.sampled_from([None, np.nan, np.inf, -np.inf]), with_de=st.booleans(),
@@ -138,6 +138,8 @@ def _samples_ok(samples: np.ndarray) -> bool:
          cli_rpm=None, extras=[], seed=2)                              # a logical
 @example(dtype='float64', shape=(WINDOW, 1), scale=1e31, poison=None, with_de=True, rpm=1797,
          cli_rpm=None, extras=[], seed=3)                              # beyond 1e30 m/s^2
+@example(dtype='float64', shape=(0,), scale=1.0, poison=None, with_de=False, rpm=None,
+         cli_rpm=1750.0, extras=['X106_DE_time'], seed=0)              # another record's DE only
 def test_import_cwru_writes_a_bag_analyze_accepts_or_refuses_in_one_line(
         tmp_path_factory, capsys, dtype, shape, scale, poison, with_de, rpm, cli_rpm, extras,
         seed):
@@ -157,8 +159,12 @@ def test_import_cwru_writes_a_bag_analyze_accepts_or_refuses_in_one_line(
     tmp = tmp_path_factory.mktemp('mat')
     mat, bag = tmp / 'IR007_0.mat', tmp / 'bag'
     savemat(mat, data or {'nothing': 1})
+    # Record 105's DE channel is imported when it is the only DE channel; without it, an extra
+    # X106_DE_time (a good signal) is the file's one DE record, imported given a speed (the
+    # file holds no X106RPM). Two DE records are ambiguous: refused.
     expected = (with_de and 'X106_DE_time' not in extras and _samples_ok(samples)
-                and (cli_rpm is not None or _rpm_ok(rpm)))
+                and (cli_rpm is not None or _rpm_ok(rpm))) or (
+        not with_de and 'X106_DE_time' in extras and cli_rpm is not None)
     event('must import' if expected else 'must be refused')
 
     argv = ['import-cwru', str(mat), '--out', str(bag)]

@@ -49,6 +49,7 @@ IMPORT_TO_KEY = {
 TEST_IMPORT_TO_KEY = {
     'pytest': 'python3-pytest',
     'hypothesis': 'python3-hypothesis',
+    'psutil': 'python3-psutil',
     'mcap_ros2': 'mcap-ros2-support',
 }
 # Imports that no rosdep key provides. They are documented, not declared: docs/ROS.md
@@ -62,14 +63,14 @@ NO_KEY_IMPORTS = {
     'dask': 'pip install "dask[distributed]==2026.11.0" (the requirements.txt pins)',
     'distributed': 'installed by pip with dask[distributed]',
     'pyarrow': 'pip install pyarrow==26.0.1 (the requirements.txt pin)',
-    # bearing-sim report (issue 27). Whether rosdistro has a python3-plotly key was not
-    # checked against its python.yaml (the excerpt in test/data/rosdistro/ does not hold it).
+    # bearing-sim report (issue 27): no python3-plotly key in rosdistro's python.yaml
+    # (test/data/rosdistro/README.md).
     'plotly': 'pip install plotly==7.2.0 (the requirements.txt pin)',
 }
 MCAP_PIN = 'mcap==1.6.0'
 # Keys for test-only tools: they must be test_depend, never exec/build dependencies.
 TEST_ONLY_KEYS = {'python3-pytest', 'python3-pytest-timeout', 'python3-hypothesis',
-                  'python3-ruff-pip', 'mcap-ros2-support'}
+                  'python3-psutil', 'python3-ruff-pip', 'mcap-ros2-support'}
 
 
 def package_deps():

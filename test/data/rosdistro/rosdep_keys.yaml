@@ -5,7 +5,8 @@
 # Looked for and NOT present in that python.yaml (so they must not be in package.xml):
 #   python3-mcap-pip, python3-mcap, python3-mcap-ros2-support, python3-mcap-ros2-support-pip,
 #   python3-lz4, python3-zstandard,
-#   python3-dask, python3-dask-pip, python3-distributed, python3-pyarrow, python3-pyarrow-pip
+#   python3-dask, python3-dask-pip, python3-distributed, python3-pyarrow, python3-pyarrow-pip,
+#   python3-plotly
 # (the Python `mcap`, `dask`, `distributed` and `pyarrow` libraries have no rosdep key; see
 # README.md).
 mcap-ros2-support:
@@ -66,6 +67,23 @@ python3-numpy:
   opensuse: [python3-numpy]
   rhel: ['python%{python3_pkgversion}-numpy']
   ubuntu: [python3-numpy]
+python3-psutil:
+  alpine: [py3-psutil]
+  arch: [python-psutil]
+  debian: [python3-psutil]
+  fedora: [python3-psutil]
+  freebsd: [sysutils/py-psutil]
+  gentoo: [dev-python/psutil]
+  macports: [py36-psutil]
+  nixos: [python3Packages.psutil]
+  openembedded: [python3-psutil@openembedded-core]
+  opensuse: [python3-psutil]
+  osx:
+    pip:
+      packages: [psutil]
+  rhel: ['python%{python3_pkgversion}-psutil']
+  slackware: [psutil]
+  ubuntu: [python3-psutil]
 python3-pytest:
   alpine: [py3-pytest]
   arch: [python-pytest]
