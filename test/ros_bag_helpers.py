@@ -71,12 +71,13 @@ class Source:
 
     def __init__(self, ros):
         from diagnostic_msgs.msg import DiagnosticArray
-        from rclpy.qos import QoSProfile, ReliabilityPolicy
+        from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
         from sensor_msgs.msg import PointCloud2
         from std_msgs.msg import Float64
         self.ros = ros
         self.node = ros.node('test_source', namespace=NAMESPACE)
-        qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+        qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)    # the sim's
         self.accel = self.node.create_publisher(PointCloud2, 'vibration/accel', qos)
         self.speed = self.node.create_publisher(Float64, 'vibration/shaft_speed', qos)
         self.diag = self.node.create_publisher(DiagnosticArray, '/diagnostics', 10)

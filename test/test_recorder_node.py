@@ -184,47 +184,59 @@ def test_unwritable_output_is_a_clear_error(processes, tmp_path):
     assert 'Traceback' not in log
 
 
-def test_a_sim_started_after_the_recorder_is_recorded_from_its_first_batch(ros, processes,
-                                                                          tmp_path):
-    """Five runs: recorder up (default discovery_period, 1 s), then a fresh sim node.
+def wait_for_line(processes, proc, text: str, timeout: float = 30.0) -> bool:
+    """``wait_for_log`` polling every 2 ms: the moment ``text`` appears is the start taken."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline and proc.poll() is None:
+        if text in processes.log_of(proc):
+            return True
+        time.sleep(0.002)
+    return text in processes.log_of(proc)
 
-    The recorder subscribes to the contract topics at its start, so DDS matches the sim's
-    publishers before their first batch: the bag holds every batch from sample 0 (header stamp
-    = the sim's start stamp), contiguous. Polling the graph instead missed the first 3-16.
+
+@pytest.mark.slow
+@pytest.mark.parametrize('delay_ms', [0, 10, 100])
+def test_a_sim_started_just_after_the_recorder_is_recorded_from_its_first_batch(
+        processes, tmp_path, delay_ms):
+    """Five runs: a recorder up (its subscriptions made), ``delay_ms`` later a fresh sim.
+
+    The sim has a DDS participant of its own (a context of its own, as in its own process),
+    so it must discover the recorder, which may take longer than its first 0.1 s batch on a
+    loaded host. The bag holds every batch from batch 0 (header stamp = the sim's start
+    stamp), contiguous, on every stream topic: nothing waits for discovery (docs/NODES.md).
     """
+    from conftest import RosHarness
     from rclpy.duration import Duration
 
     from bearing_sim_ros.nodes.bearing_sim import BearingSimNode
-    probe = ros.node('graph_probe')
     for run in range(5):
-        namespace = f'/first/run{run}'
+        namespace = f'/first/d{delay_ms}/run{run}'
         out = tmp_path / f'run{run}'
         rec = processes.start_python(
             ['-m', 'bearing_sim_ros.nodes.recorder', '--ros-args', '-r', f'__ns:={namespace}',
              '-p', f'output:={out}', '-p', 'sim_timeout:=0.5'], name=f'recorder{run}')
-        assert wait_for_log(processes, rec, f'into {out}'), processes.log_of(rec)
-        # "Started first" means discoverable: this process knows the recorder's subscription
-        # (on a loaded host DDS discovery between two processes can take longer than the
-        # sim's first 0.1 s batch; a publisher created after it matches at once).
-        assert ros.spin_until(lambda ns=namespace: probe.count_subscribers(
-            f'{ns}/vibration/accel') >= 1, 30), processes.log_of(rec)
-        sim = ros.add(BearingSimNode(context=ros.context, namespace=namespace))
+        assert wait_for_line(processes, rec, f'into {out}'), processes.log_of(rec)
+        time.sleep(delay_ms / 1000)
+        harness = RosHarness()
         try:
-            assert ros.spin_until(lambda sim=sim: sim.batches >= 10, 60)
+            sim = harness.add(BearingSimNode(context=harness.context, namespace=namespace))
+            assert harness.spin_until(lambda sim=sim: sim.batches >= 10, 60)
             sim.stop()
-            assert sim.pub_accel.wait_for_all_acked(Duration(seconds=20))
+            for pub in (sim.pub_accel, sim.pub_speed):
+                assert pub.wait_for_all_acked(Duration(seconds=20))
             batches, start = sim.batches, sim._start_stamp_ns
         finally:
-            ros.executor.remove_node(sim)
-            ros.nodes.remove(sim)
-            sim.destroy_node()
+            harness.shutdown()
         assert processes.stop(rec, signal.SIGINT) == 0, processes.log_of(rec)
         with AnyReader([out]) as reader:
             conns = [c for c in reader.connections if c.topic == f'{namespace}/vibration/accel']
             stamps = [stamp_ns(reader.deserialize(raw, c.msgtype).header.stamp)
                       for c, _, raw in reader.messages(connections=conns)]
+            speeds = sum(c.msgcount for c in reader.connections
+                         if c.topic == f'{namespace}/vibration/shaft_speed')
         assert stamps[:1] == [start], f'run {run}: the first batch is missing'
         assert stamps == [start + k * 100_000_000 for k in range(batches)], f'run {run}'
+        assert speeds == batches, f'run {run}'
 
 
 @pytest.mark.parametrize('param, expected', [

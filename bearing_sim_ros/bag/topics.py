@@ -12,6 +12,14 @@ whether the bag has its channel yet, the messages kept until then) and decides, 
 publishers the ROS graph shows, whether to subscribe again, record, or leave a topic out
 (several types on one name, a type that is not installed). The node only makes the ROS calls.
 
+The simulator's stream topics are published transient-local (keep-last 100), so a subscription
+that asks for transient-local receives the stream from batch 0 whenever DDS matches it, even
+after the first batches went out; but such a subscription does not match a volatile publisher
+(a driver, the replay of an older bag). Until a topic's publishers are known, it therefore has
+two subscriptions: the transient-local one and a volatile *companion*. Messages from both are
+held; once the offer is known the one that fits it stays, with what it received, and the
+other goes (a transient-local publisher matches both: the companion's copies are dropped).
+
 >>> topics = RecordedTopics(TopicSelection(['vibration/', '/diagnostics'], '/line3'))
 >>> [name for name, _, _ in topics.start({'vibration/accel': 'sensor_msgs/msg/PointCloud2'})]
 ['/line3/vibration/accel']
@@ -21,8 +29,8 @@ publishers the ROS graph shows, whether to subscribe again, record, or leave a t
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Collection, Iterable, Mapping, Sequence
+from dataclasses import dataclass, field, replace
 
 from .names import name_problem
 from .qos import QosProfile, request_profile
@@ -105,6 +113,11 @@ class TopicState:
     """Whether the bag has its channel (written with the QoS its publishers offered)."""
     pending: list[Held] = field(default_factory=list)
     """Messages received before the channel was added (faster than the ROS graph)."""
+    companion: bool = False
+    """Whether a volatile companion subscription runs beside the transient-local ``request``
+    until the publishers are known (see the module docstring)."""
+    pending_companion: list[Held] = field(default_factory=list)
+    """Messages the companion received before that."""
 
 
 @dataclass(frozen=True)
@@ -114,6 +127,9 @@ class Record:
     type: str
     request: QosProfile
     resubscribe: bool
+    companion: bool = False
+    """Keep the volatile companion subscription (it fits ``request``) instead of the
+    transient-local one; see :meth:`RecordedTopics.settle`."""
 
 
 @dataclass(frozen=True)
@@ -140,21 +156,30 @@ class RecordedTopics:
         self.states: dict[str, TopicState] = {}
         self.ignored: set[str] = set()
 
-    def start(self, contract: Mapping[str, str]) -> list[tuple[str, str, QosProfile]]:
+    def start(self, contract: Mapping[str, str], latched: Collection[str] = ()
+              ) -> list[tuple[str, str, QosProfile]]:
         """Return the topics to subscribe to before any publisher exists: (name, type, QoS).
 
         ``contract`` maps the simulator's topics (relative names are in the selection's
-        namespace) to their types; the selected ones are subscribed reliable and volatile, so
-        DDS matches a simulator started later before its first batch and the bag holds the
-        stream from batch 0.
+        namespace) to their types; the selected ones are subscribed reliable, and those in
+        ``latched`` (the ones the simulator publishes transient-local) transient-local, so the
+        bag holds the stream from batch 0 however late DDS matches the subscription (within
+        the publisher's history); subscribe a volatile companion beside each of those
+        (:meth:`companion_request`) and note it with :meth:`subscribed`.
         """
-        request = QosProfile(history=1, depth=self.qos_depth, reliability=1, durability=2)
         out = []
         for relative, type_name in contract.items():
             name = absolute_name(relative, self.selection.namespace)
             if self.selection.selects(name):
-                out.append((name, type_name, request))
+                durability = 1 if relative in latched else 2
+                out.append((name, type_name, QosProfile(history=1, depth=self.qos_depth,
+                                                        reliability=1, durability=durability)))
         return out
+
+    @staticmethod
+    def companion_request(request: QosProfile) -> QosProfile:
+        """Return the volatile companion of a transient-local start ``request``."""
+        return replace(request, durability=2)
 
     def wants(self, name: str) -> bool:
         """Whether discovery should look at the publishers of ``name``.
@@ -194,26 +219,49 @@ class RecordedTopics:
         if state is not None and state.in_bag:
             return None
         request = request_profile(offered, self.qos_depth)
+        if state is not None and state.companion and state.type == types[0] and request.reliable:
+            # One of the two reliable subscriptions fits the offer: no new one, nothing lost.
+            return Record(types[0], request, False, companion=not request.transient_local)
         resubscribe = state is None or state.type != types[0] or (
             (state.request.reliable, state.request.transient_local)
             != (request.reliable, request.transient_local))
         return Record(types[0], request, resubscribe)
 
-    def subscribed(self, name: str, type_name: str, request: QosProfile) -> None:
-        """Note a (new) subscription of ``name``.
+    def subscribed(self, name: str, type_name: str, request: QosProfile,
+                   companion: bool = False) -> None:
+        """Note a (new) subscription of ``name``, with a volatile ``companion`` beside it.
 
-        A replaced subscription's topic keeps its state in the bag and the messages held.
+        A replaced subscription's topic keeps its state in the bag and the messages held (a
+        companion's, which cover every reliable publisher, if it had one).
         """
         old = self.states.get(name)
+        pending = [] if old is None else old.pending_companion if old.companion else old.pending
         self.states[name] = TopicState(type_name, request,
                                        in_bag=old is not None and old.in_bag,
-                                       pending=[] if old is None else old.pending)
+                                       pending=pending, companion=companion)
 
-    def hold(self, name: str, message: Held) -> None:
-        """Keep a message of ``name`` until its channel is in the bag (dropped if ignored)."""
+    def settle(self, name: str, decision: Record) -> None:
+        """Keep the one of a topic's two start subscriptions that ``decision`` chose.
+
+        Its messages stay held; the other one's are dropped (copies, or from no publisher
+        the offer shows). The node destroys the other subscription.
+        """
+        state = self.states[name]
+        if decision.companion:
+            state.pending = state.pending_companion
+        state.pending_companion = []
+        state.companion = False
+        state.request = decision.request
+
+    def hold(self, name: str, message: Held, companion: bool = False) -> None:
+        """Keep a message of ``name`` until its channel is in the bag (dropped if ignored).
+
+        ``companion``: it came from the volatile companion subscription.
+        """
         state = self.states.get(name)
         if state is not None:
-            state.pending.append(message)
+            (state.pending_companion if companion and state.companion
+             else state.pending).append(message)
 
     def recorded(self, name: str) -> list[Held]:
         """Note that the bag has the channel of ``name``; return the messages held for it."""

@@ -24,7 +24,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import PointCloud2
 from std_msgs.msg import Float64
 
@@ -55,10 +55,14 @@ from bearing_sim_ros.nodes.stream_qos import create_stream_publisher
 from bearing_sim_ros.pacing import StreamPacer
 from bearing_sim_ros.simstream import next_batch, truth_name
 
-STREAM_QOS = QoSProfile(depth=STREAM_DEPTH, reliability=ReliabilityPolicy.RELIABLE)
-"""Reliable, keep-last 100 batches (10 s at the default rate): a recorder can fall 10 s behind
-before anything is lost; a best-effort (sensor-data QoS) subscriber still matches. Every stream
-publisher takes ``qos_overrides`` (see :mod:`bearing_sim_ros.nodes.stream_qos`)."""
+STREAM_QOS = QoSProfile(depth=STREAM_DEPTH, reliability=ReliabilityPolicy.RELIABLE,
+                        durability=DurabilityPolicy.TRANSIENT_LOCAL)
+"""Reliable, transient-local, keep-last 100 batches (10 s at the default rate): a recorder can
+fall 10 s behind before anything is lost, and one that asks for transient-local gets the
+stream from batch 0 however late DDS matches it (within those 10 s; the recorder does), with
+no wait before the first batch; volatile and best-effort (sensor-data QoS) subscribers still
+match and get the stream from when they matched. Every stream publisher takes
+``qos_overrides`` (see :mod:`bearing_sim_ros.nodes.stream_qos`)."""
 
 
 def read_only(spec) -> bool:
