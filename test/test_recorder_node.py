@@ -239,6 +239,40 @@ def test_a_sim_started_just_after_the_recorder_is_recorded_from_its_first_batch(
         assert speeds == batches, f'run {run}'
 
 
+@pytest.mark.slow
+def test_a_recorder_started_after_the_sim_gets_its_history_from_batch_0(ros, processes,
+                                                                          tmp_path):
+    """A recorder started 1 s (10 batches) after the sim gets the stream from batch 0.
+
+    Out of the sim's transient-local history (100 batches, 10 s); later than that, the last 10 s.
+    """
+    from rclpy.duration import Duration
+
+    from bearing_sim_ros.nodes.bearing_sim import BearingSimNode
+    namespace, out = '/late/recorder', tmp_path / 'late'
+    sim = ros.add(BearingSimNode(context=ros.context, namespace=namespace))
+    try:
+        assert ros.spin_until(lambda: sim.batches >= 10, 60)
+        rec = processes.start_python(
+            ['-m', 'bearing_sim_ros.nodes.recorder', '--ros-args', '-r', f'__ns:={namespace}',
+             '-p', f'output:={out}', '-p', 'sim_timeout:=0.5'], name='recorder')
+        assert ros.spin_until(lambda: sim.pub_accel.get_subscription_count() >= 1, 60), \
+            processes.log_of(rec)
+        matched_at = sim.batches
+        assert ros.spin_until(lambda: sim.batches >= matched_at + 5, 60)
+        sim.stop()
+        assert sim.pub_accel.wait_for_all_acked(Duration(seconds=20))
+        batches, start = sim.batches, sim._start_stamp_ns
+    finally:
+        sim.stop()
+    assert processes.stop(rec, signal.SIGINT) == 0, processes.log_of(rec)
+    with AnyReader([out]) as reader:
+        conns = [c for c in reader.connections if c.topic == f'{namespace}/vibration/accel']
+        stamps = [stamp_ns(reader.deserialize(raw, c.msgtype).header.stamp)
+                  for c, _, raw in reader.messages(connections=conns)]
+    assert stamps == [start + k * 100_000_000 for k in range(batches)]
+
+
 @pytest.mark.parametrize('param, expected', [
     ('chunk_interval:=2', None),            # an integer for a double is that number
     ('topics:=vibration/accel', None),      # one name for a list of names
