@@ -39,7 +39,7 @@ if TYPE_CHECKING:
 
 SIM_NODE = '/bearing_sim'
 STREAM_QOS_DEPTH = 100
-"""The node's STREAM_QOS: reliable, keep-last 100, volatile."""
+"""The node's STREAM_QOS: reliable, keep-last 100, transient-local."""
 
 
 class OfflineError(Exception):
@@ -107,7 +107,7 @@ def simulate_bag(values: Mapping[str, Any], duration: float, out: str,
     batches = max(1, math.ceil(duration * sim.sample_rate / batch_size))
     encoder = CdrEncoder(params['frame_id'], hardware_id=params['hardware_id'] or '/')
     topics = {rel: '/' + rel for rel in SIM_TOPIC_TYPES}
-    offered = [QosProfile(history=1, depth=STREAM_QOS_DEPTH, reliability=1, durability=2)]
+    offered = [QosProfile(history=1, depth=STREAM_QOS_DEPTH, reliability=1, durability=1)]
     wall0 = time.perf_counter()
     with BagWriter(out, custom_data={'bearing_sim_ros.source': 'simulate'}) as bag:
         for rel, type_name in SIM_TOPIC_TYPES.items():

@@ -5,7 +5,7 @@
 import numpy as np
 import pytest
 from rclpy.parameter import Parameter
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from bearing_sim_ros.bag import layout
 
@@ -113,3 +113,44 @@ def test_a_bad_override_is_one_line(ros):
         analyzer(ros, **{ACCEL_OVERRIDE: 'sometimes'})
     text = str(err.value)
     assert '\n' not in text and 'vibration/accel' in text and 'sometimes' in text, text
+
+
+def test_the_sim_streams_are_transient_local_and_volatile_subscribers_still_match(ros):
+    """Transient-local lets a late recorder have batch 0; volatile subscribers still match.
+
+    The analyzer's volatile keep-all subscription and a sensor-data one (a transient-local
+    offer serves volatile requests).
+    """
+    from sensor_msgs.msg import PointCloud2
+
+    from bearing_sim_ros.nodes.bearing_sim import BearingSimNode
+    from bearing_sim_ros.nodes.stream_qos import sensor_data
+    node = ros.add(BearingSimNode(context=ros.context, namespace=NS))
+    try:
+        for pub in (node.pub_accel, node.pub_speed, node.pub_slip, node.pub_truth,
+                    node.pub_rms, node.pub_peak):
+            assert pub.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL
+            assert pub.qos_profile.depth == 100
+        got = {'keep_all': 0, 'sensor_data': 0}
+        peer = ros.node('volatile_peer', namespace=NS)
+        keep_all = QoSProfile(history=HistoryPolicy.KEEP_ALL,
+                              reliability=ReliabilityPolicy.RELIABLE)
+        for key, qos in (('keep_all', keep_all), ('sensor_data', sensor_data())):
+            peer.create_subscription(PointCloud2, 'vibration/accel',
+                                     lambda _msg, key=key: got.__setitem__(key, got[key] + 1),
+                                     qos)
+        assert ros.spin_until(lambda: min(got.values()) >= 3, 30), got
+    finally:
+        node.stop()
+
+
+def test_simulate_bags_store_the_qos_the_node_offers(simulated_outer_bag):
+    """A ``bearing-sim simulate`` bag says what a recording of the node would."""
+    from bearing_sim_ros.bag.reader import BagReader
+    from bearing_sim_ros.nodes.bag_common import qos_from_rclpy
+    from bearing_sim_ros.nodes.bearing_sim import STREAM_QOS
+    out, _, _ = simulated_outer_bag
+    node = qos_from_rclpy(STREAM_QOS)
+    for topic in BagReader(out).topics.values():
+        (offered,) = topic.offered_qos
+        assert (offered.reliability, offered.durability) == (node.reliability, node.durability)
