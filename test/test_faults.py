@@ -167,11 +167,13 @@ def test_recorder_killed_and_restarted_old_bag_recovers_new_bag_clean(ros, proce
         watch.ros.spin_for(0.2)
     processes.stop(rec1, signal.SIGKILL)
     assert rec1.returncode == -signal.SIGKILL
+    killed_at = time.monotonic()
     rec2 = start_recorder(processes, bag2)
     # (the killed recorder's subscription stays in the graph until its lease runs out, so
     # the subscriber count says nothing here; the new recorder's log does)
     assert wait_for_log(processes, rec2, f'recording {NS}/vibration/accel', 60.0), \
         processes.log_of(rec2)
+    restarted_in = time.monotonic() - killed_at
     watch.batches(50)                          # matching a new reader takes a second or two
     processes.stop(sim, signal.SIGINT)
     watch.ros.spin_for(1.0)                    # the sim's last batches, to us and to rec2
@@ -188,16 +190,23 @@ def test_recorder_killed_and_restarted_old_bag_recovers_new_bag_clean(ros, proce
     new = pipeline.stream_report(bag2, NS)
     assert old.batches >= 10 and old.contiguous, old.describe()
     assert new.batches >= 10 and new.contiguous, new.describe()
-    # Both bags hold pieces of the one stream we watched, in order, on its batch grid. (The
-    # recorder may match the sim before our subscription does, so its first batches can be
-    # ones we never saw: they must lie before ours on the same grid.)
+    # Both bags hold pieces of the one stream we watched, in order, on its batch grid. (Each
+    # recorder takes the sim's transient-local history of 100 batches as it matches, so a
+    # bag's first batches can be ones we never saw: they must lie before ours on the grid.)
     seen = set(watch.stamps)
-    assert {old.last_stamp_ns, new.first_stamp_ns} <= seen
-    assert old.first_stamp_ns in seen or (
-        old.first_stamp_ns < watch.stamps[0]
-        and (watch.stamps[0] - old.first_stamp_ns) % BATCH_NS == 0), \
-        (old.first_stamp_ns, watch.stamps[0])
-    assert new.first_stamp_ns > old.last_stamp_ns
+
+    def on_the_stream(stamp):
+        return stamp in seen or (stamp < watch.stamps[0]
+                                 and (watch.stamps[0] - stamp) % BATCH_NS == 0)
+    assert old.last_stamp_ns in seen
+    assert on_the_stream(old.first_stamp_ns), (old.first_stamp_ns, watch.stamps[0])
+    assert on_the_stream(new.first_stamp_ns), (new.first_stamp_ns, watch.stamps[0])
+    assert new.last_stamp_ns > old.last_stamp_ns
+    # The restarted recorder's history reaches back over what the killed one had not
+    # written: the two bags leave no batch out (when it matched within the 10 s history).
+    if restarted_in < 8.0:
+        assert new.first_stamp_ns <= old.last_stamp_ns + BATCH_NS, \
+            (new.first_stamp_ns, old.last_stamp_ns, restarted_in)
     # What neither bag has: from the last chunk flushed before the kill to the new
     # recorder's match (docs/RELIABILITY.md quotes this).
     print(f'recorder restart: {(new.first_stamp_ns - old.last_stamp_ns) // BATCH_NS - 1} '

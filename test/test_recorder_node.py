@@ -274,38 +274,31 @@ def test_a_recorder_started_after_the_sim_gets_its_history_from_batch_0(ros, pro
 
 
 @pytest.mark.slow
-def test_a_volatile_publisher_of_a_stream_topic_is_recorded_from_its_first_message(
+def test_a_volatile_publisher_of_a_stream_topic_is_recorded_once_the_graph_shows_it(
         ros, processes, tmp_path):
     """A volatile publisher on a stream topic (a driver, an old bag's replay) is recorded.
 
-    It matches the recorder's volatile companion at once: nothing waits for the discovery poll
-    (60 s here); a message is held until the graph shows its publisher's QoS, then the
-    companion stays and the transient-local start subscription, which cannot match it, goes.
+    The transient-local start subscription cannot match it; the discovery poll sees its offer
+    and subscribes again, volatile: everything published from then on is in the bag (what
+    went before is not, as with rosbag2's recorder; ``replay`` waits for its subscribers).
     """
     from rclpy.duration import Duration
     from rclpy.qos import QoSProfile, ReliabilityPolicy
     from std_msgs.msg import Float64
     out = tmp_path / 'volatile'
-    rec = start_recorder(processes, out, 'sim_timeout:=0.5', 'discovery_period:=60.0')
+    rec = start_recorder(processes, out, 'sim_timeout:=0.5', 'discovery_period:=0.5')
     assert wait_for_log(processes, rec, f'into {out}'), processes.log_of(rec)
     node = ros.node('volatile_driver', namespace=NAMESPACE)
     pub = node.create_publisher(Float64, 'vibration/cage_slip',
                                 QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
     assert ros.spin_until(lambda: pub.get_subscription_count() >= 1, 30), processes.log_of(rec)
-    sent = 0
-    # Each message makes the recorder look at the graph: publish until it records the topic.
-    while sent < 200 and f'recording {SLIP} [' not in processes.log_of(rec):
-        pub.publish(Float64(data=0.01 * sent))
-        sent += 1
-        assert pub.wait_for_all_acked(Duration(seconds=20))
-        ros.spin_for(0.1)
-    for _ in range(3):
-        pub.publish(Float64(data=0.01 * sent))
-        sent += 1
+    after = [0.5 + 0.01 * k for k in range(20)]
+    for value in after:
+        pub.publish(Float64(data=value))
     assert pub.wait_for_all_acked(Duration(seconds=20))
     assert processes.stop(rec, signal.SIGINT) == 0, processes.log_of(rec)
     reader = BagReader(out)
-    assert reader.topics[SLIP].message_count == sent
+    assert reader.topics[SLIP].message_count == len(after)
     assert not reader.topics[SLIP].offered_qos[0].transient_local
 
 

@@ -112,55 +112,33 @@ def test_a_subscription_matching_the_offer_is_kept_a_changed_one_replaced():
     assert topics.recorded(name) == [(b'batch 0', {})]     # held across the new subscription
 
 
-def test_the_stream_topics_start_transient_local_with_a_volatile_companion():
+def test_the_stream_topics_start_transient_local_and_diagnostics_volatile():
     from bearing_sim_ros.nodes.recorder import LATCHED_TOPICS
     start = {n: r for n, _, r in recorded().start(CONTRACT, LATCHED_TOPICS)}
     for rel in SIM_TOPIC_TYPES:
         request = start['/line3/pump7/' + rel]
         assert request.reliable and request.transient_local, rel
-        companion = RecordedTopics.companion_request(request)
-        assert companion.reliable and not companion.transient_local
-        assert companion.depth == request.depth
     assert not start['/diagnostics'].transient_local      # volatile, as ROS publishes it
 
 
-def started(name):
-    """Return a recording whose ``name`` has both start subscriptions, each with a copy."""
-    from bearing_sim_ros.nodes.recorder import LATCHED_TOPICS
-    topics = recorded()
-    for n, type_name, request in topics.start(CONTRACT, LATCHED_TOPICS):
-        topics.subscribed(n, type_name, request, companion=request.transient_local)
-    topics.hold(name, (b'batch 0', {'via': 'transient-local'}))
-    topics.hold(name, (b'batch 0', {'via': 'companion'}), companion=True)
-    return topics
-
-
-@pytest.mark.parametrize('offer, companion, via', [
-    ([LATCHED], False, 'transient-local'),                # the sim: its history, no copies
-    ([RELIABLE], True, 'companion'),                      # a volatile driver: as it was
-    ([LATCHED, RELIABLE], True, 'companion'),             # mixed: volatile takes both
+@pytest.mark.parametrize('offer, resubscribe, transient_local', [
+    ([LATCHED], False, True),                  # the sim: its history arrives on the start one
+    ([RELIABLE], True, False),                 # a volatile driver: subscribed again, volatile
+    ([LATCHED, RELIABLE], True, False),        # mixed: volatile takes both
 ])
-def test_the_start_subscription_that_fits_the_offer_stays_with_what_it_received(
-        offer, companion, via):
+def test_a_transient_local_start_is_kept_for_the_sim_and_replaced_for_a_volatile_offer(
+        offer, resubscribe, transient_local):
     name = '/line3/pump7/vibration/accel'
-    topics = started(name)
+    topics = recorded()
+    for n, type_name, request in topics.start(CONTRACT, {'vibration/accel'}):
+        topics.subscribed(n, type_name, request)
+    topics.hold(name, (b'batch 0', {}))
     decision = topics.offer(name, [CLOUD], offer)
-    assert decision == Record(CLOUD, decision.request, resubscribe=False, companion=companion)
-    assert decision.request.transient_local == (not companion)
-    topics.settle(name, decision)
-    topics.hold(name, (b'batch 1', {}), companion=companion)   # from the one kept
-    assert topics.recorded(name) == [(b'batch 0', {'via': via}), (b'batch 1', {})]
-    assert topics.get(name).request == decision.request and not topics.get(name).companion
-
-
-def test_a_best_effort_offer_replaces_both_start_subscriptions():
-    name = '/line3/pump7/vibration/accel'
-    topics = started(name)
-    decision = topics.offer(name, [CLOUD], [BEST_EFFORT])
-    assert decision.resubscribe and not decision.request.reliable
-    topics.subscribed(name, CLOUD, decision.request)
-    # The companion's copies stay (it took every reliable publisher), the others go.
-    assert topics.recorded(name) == [(b'batch 0', {'via': 'companion'})]
+    assert decision == Record(CLOUD, decision.request, resubscribe=resubscribe)
+    assert decision.request.transient_local == transient_local and decision.request.reliable
+    if resubscribe:
+        topics.subscribed(name, CLOUD, decision.request)
+    assert topics.recorded(name) == [(b'batch 0', {})]     # held across a new subscription
 
 
 def test_several_types_on_one_name_are_ignored_for_good():

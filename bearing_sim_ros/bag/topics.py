@@ -14,11 +14,13 @@ publishers the ROS graph shows, whether to subscribe again, record, or leave a t
 
 The simulator's stream topics are published transient-local (keep-last 100), so a subscription
 that asks for transient-local receives the stream from batch 0 whenever DDS matches it, even
-after the first batches went out; but such a subscription does not match a volatile publisher
-(a driver, the replay of an older bag). Until a topic's publishers are known, it therefore has
-two subscriptions: the transient-local one and a volatile *companion*. Messages from both are
-held; once the offer is known the one that fits it stays, with what it received, and the
-other goes (a transient-local publisher matches both: the companion's copies are dropped).
+after the first batches went out: they are subscribed so from the start. Such a subscription
+does not match a volatile publisher (a driver, the replay of an older bag): the graph shows its
+offer at the next look and the topic is subscribed again, volatile, from then on, as rosbag2's
+recorder adapts to the offers. (A second, volatile subscription beside the first until the
+offer is known would catch such a publisher's first messages too, but a transient-local
+publisher matches both, and dropping one of them then reads as a subscriber lost to the
+publisher: ``replay`` reports the messages it "missed".)
 
 >>> topics = RecordedTopics(TopicSelection(['vibration/', '/diagnostics'], '/line3'))
 >>> [name for name, _, _ in topics.start({'vibration/accel': 'sensor_msgs/msg/PointCloud2'})]
@@ -30,7 +32,7 @@ other goes (a transient-local publisher matches both: the companion's copies are
 from __future__ import annotations
 
 from collections.abc import Collection, Iterable, Mapping, Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 from .names import name_problem
 from .qos import QosProfile, request_profile
@@ -113,11 +115,6 @@ class TopicState:
     """Whether the bag has its channel (written with the QoS its publishers offered)."""
     pending: list[Held] = field(default_factory=list)
     """Messages received before the channel was added (faster than the ROS graph)."""
-    companion: bool = False
-    """Whether a volatile companion subscription runs beside the transient-local ``request``
-    until the publishers are known (see the module docstring)."""
-    pending_companion: list[Held] = field(default_factory=list)
-    """Messages the companion received before that."""
 
 
 @dataclass(frozen=True)
@@ -127,9 +124,6 @@ class Record:
     type: str
     request: QosProfile
     resubscribe: bool
-    companion: bool = False
-    """Keep the volatile companion subscription (it fits ``request``) instead of the
-    transient-local one; see :meth:`RecordedTopics.settle`."""
 
 
 @dataclass(frozen=True)
@@ -164,8 +158,7 @@ class RecordedTopics:
         namespace) to their types; the selected ones are subscribed reliable, and those in
         ``latched`` (the ones the simulator publishes transient-local) transient-local, so the
         bag holds the stream from batch 0 however late DDS matches the subscription (within
-        the publisher's history); subscribe a volatile companion beside each of those
-        (:meth:`companion_request`) and note it with :meth:`subscribed`.
+        the publisher's history of 100 batches); the others volatile.
         """
         out = []
         for relative, type_name in contract.items():
@@ -175,11 +168,6 @@ class RecordedTopics:
                 out.append((name, type_name, QosProfile(history=1, depth=self.qos_depth,
                                                         reliability=1, durability=durability)))
         return out
-
-    @staticmethod
-    def companion_request(request: QosProfile) -> QosProfile:
-        """Return the volatile companion of a transient-local start ``request``."""
-        return replace(request, durability=2)
 
     def wants(self, name: str) -> bool:
         """Whether discovery should look at the publishers of ``name``.
@@ -219,49 +207,26 @@ class RecordedTopics:
         if state is not None and state.in_bag:
             return None
         request = request_profile(offered, self.qos_depth)
-        if state is not None and state.companion and state.type == types[0] and request.reliable:
-            # One of the two reliable subscriptions fits the offer: no new one, nothing lost.
-            return Record(types[0], request, False, companion=not request.transient_local)
         resubscribe = state is None or state.type != types[0] or (
             (state.request.reliable, state.request.transient_local)
             != (request.reliable, request.transient_local))
         return Record(types[0], request, resubscribe)
 
-    def subscribed(self, name: str, type_name: str, request: QosProfile,
-                   companion: bool = False) -> None:
-        """Note a (new) subscription of ``name``, with a volatile ``companion`` beside it.
+    def subscribed(self, name: str, type_name: str, request: QosProfile) -> None:
+        """Note a (new) subscription of ``name``.
 
-        A replaced subscription's topic keeps its state in the bag and the messages held (a
-        companion's, which cover every reliable publisher, if it had one).
+        A replaced subscription's topic keeps its state in the bag and the messages held.
         """
         old = self.states.get(name)
-        pending = [] if old is None else old.pending_companion if old.companion else old.pending
         self.states[name] = TopicState(type_name, request,
                                        in_bag=old is not None and old.in_bag,
-                                       pending=pending, companion=companion)
+                                       pending=[] if old is None else old.pending)
 
-    def settle(self, name: str, decision: Record) -> None:
-        """Keep the one of a topic's two start subscriptions that ``decision`` chose.
-
-        Its messages stay held; the other one's are dropped (copies, or from no publisher
-        the offer shows). The node destroys the other subscription.
-        """
-        state = self.states[name]
-        if decision.companion:
-            state.pending = state.pending_companion
-        state.pending_companion = []
-        state.companion = False
-        state.request = decision.request
-
-    def hold(self, name: str, message: Held, companion: bool = False) -> None:
-        """Keep a message of ``name`` until its channel is in the bag (dropped if ignored).
-
-        ``companion``: it came from the volatile companion subscription.
-        """
+    def hold(self, name: str, message: Held) -> None:
+        """Keep a message of ``name`` until its channel is in the bag (dropped if ignored)."""
         state = self.states.get(name)
         if state is not None:
-            (state.pending_companion if companion and state.companion
-             else state.pending).append(message)
+            state.pending.append(message)
 
     def recorded(self, name: str) -> list[Held]:
         """Note that the bag has the channel of ``name``; return the messages held for it."""

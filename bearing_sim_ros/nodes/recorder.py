@@ -9,14 +9,14 @@ node's namespace, and ``/diagnostics``) as raw CDR bytes, and writes them with
 ``/diagnostics``) that ``topics`` selects are subscribed at the start, reliable; the stream
 topics, which the simulator publishes transient-local, also transient-local, so the bag holds
 the stream from batch 0 however late DDS matches the two (a simulator started just after the
-recorder, or a recorder started within the simulator's 10 s of history), with a volatile
-companion subscription until the publishers are known, for a volatile publisher
-(:mod:`bearing_sim_ros.bag.topics`). Other topics are found by periodic discovery
-(``discovery_period``); a publisher whose QoS or type the start-up subscription does not match
-gets a subscription that does (which topics and when: :mod:`bearing_sim_ros.bag.topics`; this
-node makes the ROS calls). The ``bearing_sim`` node's parameters are read once it is available
-and stored as MCAP metadata (see :mod:`bearing_sim_ros.runinfo`); live changes are appended as
-they happen, and a sim restarted under the same name is read and stored again.
+recorder, or a recorder started within the simulator's 10 s of history). Other topics are
+found by periodic discovery (``discovery_period``); a publisher whose QoS or type the start-up
+subscription does not match (a volatile driver on a stream topic) gets a subscription that
+does at the next look (which topics and when: :mod:`bearing_sim_ros.bag.topics`; this node
+makes the ROS calls). The
+``bearing_sim`` node's parameters are read once it is available and stored as MCAP metadata (see
+:mod:`bearing_sim_ros.runinfo`); live changes are appended as they happen, and a sim
+restarted under the same name is read and stored again.
 
 With ``use_sim_time`` the log times are the node's clock (the /clock of a ``replay`` or a
 simulator), as ``ros2 bag record --use-sim-time`` writes them; messages before the first /clock
@@ -53,14 +53,7 @@ from rclpy.subscription import Subscription
 from .. import runinfo
 from ..bag.errors import BagWriteError
 from ..bag.qos import QosProfile
-from ..bag.topics import (
-    Ignore,
-    Record,
-    RecordedTopics,
-    TopicSelection,
-    absolute_name,
-    pattern_problem,
-)
+from ..bag.topics import Ignore, RecordedTopics, TopicSelection, absolute_name, pattern_problem
 from ..bag.writer import BagWriter
 from ..interface.messages import SIM_TOPIC_TYPES
 from ..interface.schema import ListSpec, ParameterError, ParamSpec, Schema
@@ -78,7 +71,7 @@ and their types: subscribed at the start."""
 
 LATCHED_TOPICS = frozenset(SIM_TOPIC_TYPES)
 """The contract topics the simulator publishes transient-local: subscribed transient-local at
-the start, with a volatile companion (``/diagnostics`` stays volatile, as ROS publishes it)."""
+the start (``/diagnostics`` stays volatile, as ROS publishes it)."""
 
 SPECS: tuple[ParamSpec, ...] = (
     ParamSpec('output', '', 'Bag directory to create (empty: bearing_sim_<date>-<time>)'),
@@ -140,9 +133,7 @@ class Recorder(Node):
         self.failed: str | None = None
         self.received = 0
         self._subscription_of: dict[str, Subscription] = {}
-        self._companion_of: dict[str, Subscription] = {}
-        self._companion_kept: set[str] = set()   # topics recorded by their companion
-        self._before_clock: list[tuple[str, bytes, dict, bool]] = []
+        self._before_clock: list[tuple[str, bytes, dict]] = []
         self.bag = BagWriter(p['output'], compression=p['compression'],
                              chunk_size=p['chunk_size'], chunk_interval=p['chunk_interval'],
                              max_file_size=p['max_bag_size'],
@@ -174,56 +165,27 @@ class Recorder(Node):
     def _subscribe_contract(self) -> None:
         """Subscribe to the selected contract topics before any publisher exists."""
         for name, type_name, request in self.topics.start(CONTRACT_TOPICS, LATCHED_TOPICS):
-            self._subscribe(name, type_name, request, companion=request.transient_local)
+            self._subscribe(name, type_name, request)
 
-    def _subscribe(self, name: str, type_name: str, request: QosProfile,
-                   companion: bool = False) -> bool:
-        """(Re)create the subscription of ``name``; False if its type is not installed.
-
-        ``companion``: also a volatile one beside it, until the publishers are known.
-        """
+    def _subscribe(self, name: str, type_name: str, request: QosProfile) -> bool:
+        """(Re)create the subscription of ``name``; False if its type is not installed."""
         try:
             msg_type = import_message(type_name)
         except (ImportError, ValueError) as err:
             self._ignore(name, f'its type {type_name} is not installed ({err})')
             return False
-        self._drop_companion(name)
-        self._companion_kept.discard(name)
         old = self._subscription_of.pop(name, None)
         if old is not None:
             self.destroy_subscription(old)
-        self._subscription_of[name] = self._create(msg_type, name, request, companion=False)
-        if companion:
-            self._companion_of[name] = self._create(
-                msg_type, name, self.topics.companion_request(request), companion=True)
-        self.topics.subscribed(name, type_name, request, companion)
-        return True
-
-    def _create(self, msg_type: Any, name: str, request: QosProfile,
-                companion: bool) -> Subscription:
         # No QoS event handlers: each would be one more entity per topic in every wait set
         # (rclpy builds it in Python). A new publisher is found by its first message (held
         # until the graph shows its QoS) or by the discovery poll, whichever comes first.
         events = SubscriptionEventCallbacks(use_default_callbacks=False)
-        return self.create_subscription(
-            msg_type, name, partial(self._on_message, name, companion=companion),
-            qos_to_rclpy(request), raw=True, event_callbacks=events)
-
-    def _drop_companion(self, name: str) -> None:
-        companion = self._companion_of.pop(name, None)
-        if companion is not None:
-            self.destroy_subscription(companion)
-
-    def _settle(self, name: str, decision: Record) -> None:
-        """Keep the start subscription of ``name`` that fits its publishers; destroy the other."""
-        if decision.companion:
-            kept = self._companion_of.pop(name)
-            self.destroy_subscription(self._subscription_of.pop(name))
-            self._subscription_of[name] = kept
-            self._companion_kept.add(name)
-        else:
-            self._drop_companion(name)
-        self.topics.settle(name, decision)
+        self._subscription_of[name] = self.create_subscription(
+            msg_type, name, partial(self._on_message, name), qos_to_rclpy(request), raw=True,
+            event_callbacks=events)
+        self.topics.subscribed(name, type_name, request)
+        return True
 
     def _discover(self) -> None:
         self._query_sim()
@@ -244,8 +206,6 @@ class Recorder(Node):
             if decision.resubscribe and not self._subscribe(name, decision.type,
                                                             decision.request):
                 return
-            if name in self._companion_of:
-                self._settle(name, decision)
             self._add_to_bag(name, decision.type, publishers, offered)
 
     def _add_to_bag(self, name: str, type_name: str, publishers, offered) -> None:
@@ -271,34 +231,27 @@ class Recorder(Node):
     def _ignore(self, name: str, reason: str) -> None:
         if self.topics.ignore(name):
             self.destroy_subscription(self._subscription_of.pop(name))
-            self._drop_companion(name)
         self.get_logger().warning(f'not recording {name}: {reason}')
 
-    def _on_message(self, topic: str, data: bytes, info: dict, companion: bool = False) -> None:
+    def _on_message(self, topic: str, data: bytes, info: dict) -> None:
         if self.failed:
             return
         state = self.topics.get(topic)
-        if state is None or not self._current(topic, companion):
-            return  # from a subscription replaced (or settled) a moment ago
+        if state is None:
+            return  # a subscription replaced a moment ago
         if 'log_time' not in info:
             info = {**info, 'log_time': self._receive_time(info)}
         if info['log_time'] is None:       # use_sim_time, and no /clock yet
-            self._before_clock.append((topic, data, info, companion))
+            self._before_clock.append((topic, data, info))
             return
         if self._before_clock:
             self._write_before_clock(info['log_time'])
         if not state.in_bag:
             # Faster than the graph: keep it until the publisher's QoS is known.
-            self.topics.hold(topic, (data, info), companion)
+            self.topics.hold(topic, (data, info))
             self._discover_topic(topic)
             return
         self._write(topic, data, info)
-
-    def _current(self, topic: str, companion: bool) -> bool:
-        """Whether the subscription (the companion or not) is one ``topic`` records from."""
-        if topic in self._companion_of:     # both start subscriptions, until settled
-            return True
-        return companion == (topic in self._companion_kept)
 
     def _receive_time(self, info: dict) -> int | None:
         """Log time of a message: the node's clock with use_sim_time, else DDS's receive time.
@@ -312,9 +265,8 @@ class Recorder(Node):
     def _write_before_clock(self, log_time: int | None) -> None:
         """Write what came before the first /clock at ``log_time`` (None: its DDS time)."""
         held, self._before_clock = self._before_clock, []
-        for topic, data, info, companion in held:
-            self._on_message(topic, data, {**info, 'log_time': log_time or _dds_time(info)},
-                             companion)
+        for topic, data, info in held:
+            self._on_message(topic, data, {**info, 'log_time': log_time or _dds_time(info)})
         if log_time is None:
             self.get_logger().warning(
                 f'{len(held)} message(s) arrived with use_sim_time before any /clock; '
