@@ -36,7 +36,6 @@ def main() -> int:
     import rclpy
     from rclpy.duration import Duration
     from rclpy.executors import SingleThreadedExecutor
-    from rclpy.qos import QoSProfile, ReliabilityPolicy
     from sensor_msgs.msg import PointCloud2, PointField
     from std_msgs.msg import Float64
 
@@ -54,9 +53,9 @@ def main() -> int:
     for name, value in defaults(include_node=True).items():
         sim.declare_parameter(name, value)
     node = rclpy.create_node('sample_source', namespace=ns)
-    qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
-    accel = node.create_publisher(PointCloud2, 'vibration/accel', qos)
-    speed = node.create_publisher(Float64, 'vibration/shaft_speed', qos)
+    from bearing_sim_ros.nodes.bearing_sim import STREAM_QOS  # as the sim offers it
+    accel = node.create_publisher(PointCloud2, 'vibration/accel', STREAM_QOS)
+    speed = node.create_publisher(Float64, 'vibration/shaft_speed', STREAM_QOS)
     diag = node.create_publisher(DiagnosticArray, '/diagnostics', 10)
     executor = SingleThreadedExecutor()
     executor.add_node(sim)
