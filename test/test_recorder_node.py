@@ -228,15 +228,21 @@ def test_a_sim_started_just_after_the_recorder_is_recorded_from_its_first_batch(
         finally:
             harness.shutdown()
         assert processes.stop(rec, signal.SIGINT) == 0, processes.log_of(rec)
-        with AnyReader([out]) as reader:
-            conns = [c for c in reader.connections if c.topic == f'{namespace}/vibration/accel']
-            stamps = [stamp_ns(reader.deserialize(raw, c.msgtype).header.stamp)
-                      for c, _, raw in reader.messages(connections=conns)]
-            speeds = sum(c.msgcount for c in reader.connections
-                         if c.topic == f'{namespace}/vibration/shaft_speed')
+        stamps, speeds = accel_stamps_and_speeds(out, namespace)
         assert stamps[:1] == [start], f'run {run}: the first batch is missing'
         assert stamps == [start + k * 100_000_000 for k in range(batches)], f'run {run}'
         assert speeds == batches, f'run {run}'
+
+
+def accel_stamps_and_speeds(out, namespace):
+    """Return the header stamps of a bag's accel batches and its count of speed messages."""
+    with AnyReader([out]) as reader:
+        conns = [c for c in reader.connections if c.topic == f'{namespace}/vibration/accel']
+        stamps = [stamp_ns(reader.deserialize(raw, c.msgtype).header.stamp)
+                  for c, _, raw in reader.messages(connections=conns)]
+        speeds = sum(c.msgcount for c in reader.connections
+                     if c.topic == f'{namespace}/vibration/shaft_speed')
+    return stamps, speeds
 
 
 @pytest.mark.slow
@@ -266,10 +272,7 @@ def test_a_recorder_started_after_the_sim_gets_its_history_from_batch_0(ros, pro
     finally:
         sim.stop()
     assert processes.stop(rec, signal.SIGINT) == 0, processes.log_of(rec)
-    with AnyReader([out]) as reader:
-        conns = [c for c in reader.connections if c.topic == f'{namespace}/vibration/accel']
-        stamps = [stamp_ns(reader.deserialize(raw, c.msgtype).header.stamp)
-                  for c, _, raw in reader.messages(connections=conns)]
+    stamps, _ = accel_stamps_and_speeds(out, namespace)
     assert stamps == [start + k * 100_000_000 for k in range(batches)]
 
 
