@@ -208,3 +208,14 @@ def test_simulate_bags_store_the_qos_the_node_offers(simulated_outer_bag):
     for topic in BagReader(out).topics.values():
         (offered,) = topic.offered_qos
         assert (offered.reliability, offered.durability) == (node.reliability, node.durability)
+
+
+@pytest.mark.parametrize('make', [bearing_sim, analyzer], ids=['bearing_sim', 'envelope_analyzer'])
+def test_an_override_for_a_topic_the_node_does_not_have_is_named(ros, make):
+    """rclpy ignores it without a word: a misspelt topic would silently keep the default."""
+    from bearing_sim_ros.nodes.stream_qos import unused_overrides
+    typo = f'qos_overrides.{NS}/vibration/acel.publisher.depth'
+    shared = {f'qos_overrides.{NS}/vibration/accel.publisher.depth': 50,       # a /** file
+              f'qos_overrides.{NS}/vibration/accel.subscription.depth': 50}    # for both nodes
+    node = make(ros, **{typo: 5}, **shared)
+    assert unused_overrides(node) == [typo]

@@ -51,7 +51,7 @@ from bearing_sim_ros.nodes.descriptors import (
 )
 from bearing_sim_ros.nodes.graph import publishers_on
 from bearing_sim_ros.nodes.runtime import run_node
-from bearing_sim_ros.nodes.stream_qos import create_stream_publisher
+from bearing_sim_ros.nodes.stream_qos import create_stream_publisher, warn_unused_overrides
 from bearing_sim_ros.pacing import StreamPacer
 from bearing_sim_ros.simstream import next_batch, truth_name
 
@@ -111,6 +111,7 @@ class BearingSimNode(Node):
         self._stop = threading.Event()
         self._start_stamp_ns = self.get_clock().now().nanoseconds
         self.create_timer(1.0, self._publish_health)
+        warn_unused_overrides(self)
         self.get_logger().info(
             f'{self.sample_rate} Hz in batches of {self.batch_size} on '
             f'{self.resolve_topic_name("vibration/accel")}; '

@@ -55,7 +55,11 @@ from bearing_sim_ros.nodes.descriptors import (
 )
 from bearing_sim_ros.nodes.graph import publishers_on
 from bearing_sim_ros.nodes.runtime import clock_seconds, run_node
-from bearing_sim_ros.nodes.stream_qos import AdaptiveSubscription, create_stream_publisher
+from bearing_sim_ros.nodes.stream_qos import (
+    AdaptiveSubscription,
+    create_stream_publisher,
+    warn_unused_overrides,
+)
 
 ACCEL_QOS = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE)
 """Reliable and keep-all while every publisher is reliable: a batch is acknowledged only once it
@@ -119,6 +123,7 @@ class EnvelopeAnalyzer(Node):
         self._speed_sub = AdaptiveSubscription(self, Float64, SPEED_TOPIC,
                                                self._on_speed, QoSProfile(depth=10))
         self.create_timer(0.5, self._on_timer)
+        warn_unused_overrides(self)
         self._publish_alarms(changed=())
 
     @property

@@ -69,7 +69,7 @@ from ..signals import StopRequest
 from .bag_common import declare_schema, import_message, qos_to_rclpy
 from .descriptors import NodeParameterError
 from .runtime import run_node
-from .stream_qos import create_stream_publisher
+from .stream_qos import create_stream_publisher, warn_unused_overrides
 
 SPECS: tuple[ParamSpec, ...] = (
     ParamSpec('bag', '', 'Bag directory or .mcap file to replay'),
@@ -227,6 +227,7 @@ class Replay(Node):
         self.clock_period: float = 1.0 / p['clock'] if p['clock'] > 0 else math.inf
         self.clock_pub = self.create_publisher(Clock, '/clock', CLOCK_QOS) \
             if p['clock'] > 0 else None
+        warn_unused_overrides(self)
         self._first_log_ns = first.log_time
         self.clock = PlaybackClock(self._first_log_ns, self.options.rate)
         self._clock_sent_at = -math.inf     # monotonic time of the last /clock message

@@ -125,6 +125,41 @@ def check_overrides(node: Node, topic: str, entity: str, qos: QoSProfile | int) 
             raise refuse('depth', f'{depth.value!r} is out of range: {allowed}{note}')
 
 
+def _entity_topics(node: Node) -> set[str]:
+    """Return the (resolved) topics of the node's publishers and subscriptions."""
+    return ({p.topic_name for p in node.publishers}
+            | {s.topic_name for s in node.subscriptions})
+
+
+def unused_overrides(node: Node) -> list[str]:
+    """Return the ``qos_overrides`` given to ``node`` for topics it has no entity on.
+
+    rclpy reads an override only when it creates the publisher or subscription it names, so
+    one for a misspelt topic (``/vibration/acel``) would be ignored without a word. An
+    override for the other kind of entity on a topic the node has (a subscription override
+    in a ``/**`` file shared with the publisher) is not counted: it serves another node.
+    """
+    topics = _entity_topics(node)
+    unused = []
+    for name in sorted(node._parameter_overrides):
+        if not name.startswith('qos_overrides.'):
+            continue
+        topic, _, _ = name[len('qos_overrides.'):].rpartition('.')
+        topic, _, _ = topic.rpartition('.')
+        if topic not in topics:
+            unused.append(name)
+    return unused
+
+
+def warn_unused_overrides(node: Node) -> None:
+    """Log one warning naming the ``qos_overrides`` of :func:`unused_overrides`, if any."""
+    unused = unused_overrides(node)
+    if unused:
+        have = ', '.join(sorted(_entity_topics(node)))
+        node.get_logger().warning(f'ignored, no such topic on this node: {", ".join(unused)} '
+                                  f'(its topics: {have})')
+
+
 def create_stream_publisher(node: Node, msg_type: Any, topic: str, qos: QoSProfile | int,
                             **kwargs):
     """``node.create_publisher`` with QoS overrides; a bad override is a one-line error.
