@@ -212,7 +212,7 @@ def test_simulate_bags_store_the_qos_the_node_offers(simulated_outer_bag):
 
 @pytest.mark.parametrize('make', [bearing_sim, analyzer], ids=['bearing_sim', 'envelope_analyzer'])
 def test_an_override_for_a_topic_the_node_does_not_have_is_named(ros, make):
-    """rclpy ignores it without a word: a misspelt topic would silently keep the default."""
+    """A misspelt topic would keep the default: rclpy ignores such an override silently."""
     from bearing_sim_ros.nodes.stream_qos import unused_overrides
     typo = f'qos_overrides.{NS}/vibration/acel.publisher.depth'
     shared = {f'qos_overrides.{NS}/vibration/accel.publisher.depth': 50,       # a /** file
