@@ -15,7 +15,7 @@ from rclpy.exceptions import ParameterException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from bearing_sim_ros.interface.schema import ROS_NODE_PARAMETERS, ParameterError, ParamSpec
+from bearing_sim_ros.interface.schema import ParameterError, ParamSpec, ros_node_parameter
 
 
 class NodeParameterError(Exception):
@@ -88,10 +88,6 @@ def declare(node: Node, spec: ParamSpec, read_only: bool = False,
                            f'({spec.range_text()}): {reason}') from None
 
 
-ROS_OWN_PARAMETERS = ROS_NODE_PARAMETERS
-"""Parameters rclpy declares on every node (and ``qos_overrides.*`` of QoS overriding)."""
-
-
 def warn_unknown_overrides(node: Node) -> list[str]:
     """Log one warning naming the ``-p`` / params-file entries this node has no parameter for.
 
@@ -103,8 +99,7 @@ def warn_unknown_overrides(node: Node) -> list[str]:
 
     declared = set(node._parameters)
     unknown = sorted(name for name in node._parameter_overrides
-                     if name not in declared and name not in ROS_OWN_PARAMETERS
-                     and not name.startswith('qos_overrides.'))
+                     if name not in declared and not ros_node_parameter(name))
     if unknown:
         hints = []
         for name in unknown:
