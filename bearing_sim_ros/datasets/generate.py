@@ -3,7 +3,7 @@
 """Make a labelled dataset from a grid: one bag per scenario, a manifest, resumable.
 
 :func:`generate` checks the output directory against the grid (``dataset.json``), skips
-every scenario already done and verified (:func:`~.manifest.verified_sidecar`), runs the
+every scenario already done and verified (:func:`~.manifest.check_sidecar`), runs the
 others as one task each (:func:`~.scenario.run_scenario`) on
 
 - the calling process (``workers=1``),

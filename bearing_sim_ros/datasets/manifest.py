@@ -110,11 +110,6 @@ def check_sidecar(out: Path, scenario: Scenario) -> tuple[dict[str, Any] | None,
     return record, None
 
 
-def verified_sidecar(out: Path, scenario: Scenario) -> dict[str, Any] | None:
-    """Return the sidecar of a scenario whose bag is complete and intact, else None."""
-    return check_sidecar(out, scenario)[0]
-
-
 def read_sidecar(out: Path, scenario: Scenario) -> dict[str, Any]:
     """Read a sidecar written or verified by this run (for the manifest)."""
     return json.loads(sidecar_path(out, scenario.id).read_text())
@@ -210,5 +205,4 @@ def _csv_value(value: Any) -> Any:
 
 __all__ = ['BAGS', 'DATASET_RECORD', 'MANIFEST_CSV', 'MANIFEST_PARQUET', 'PARTIAL',
            'bag_dir', 'check_sidecar', 'manifest_columns', 'manifest_row', 'read_sidecar',
-           'sidecar_path', 'verified_sidecar', 'write_atomic', 'write_manifest',
-           'write_sidecar']
+           'sidecar_path', 'write_atomic', 'write_manifest', 'write_sidecar']
