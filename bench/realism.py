@@ -21,6 +21,13 @@ every fault line should stay <= 10 dB; beside it, the median over the record's 1
 (the length of the rig's healthy record), and the same analysis of white noise as long, which
 shows how high a line-free signal reaches under this single-periodogram statistic.
 
+Every record is marked as *calibration* (a model quantity was fitted to one of its features,
+``FITTED``: its row only shows the fit holds) or *validation* (nothing was fitted to it). Beside
+the envelope figures: kurtosis against the rig's (target: within a factor 1.5), the
+strike-to-strike variation of the impacts (coefficient of variation of the envelope peaks,
+2-5.5 kHz, one per fault period), and for the healthy record the RMS in four bands (target:
++-3 dB of 97 in each).
+
 The operating point of a CWRU record is physical, not fitted per record: speed from the file;
 the rig's drive-end bearing mounted as the model's defaults describe it (clearance, preload);
 its radial load ``CWRU_RADIAL_LOAD`` (the rotor's weight share, docs/MODEL.md); the defect of
@@ -70,6 +77,16 @@ SEGMENT_S = 10.0
 """Segment length for the healthy table's second statistic: a single periodogram's largest bin
 in a +-2 % window grows with the number of bins in it (with the record's length), so a 60 s
 line-free record reads higher than the rig's 10 s record 97 under the same analysis."""
+FITTED = {
+    '097': 'roughness correlation length (2.5-4 kHz floor), frame vibration (0-1 kHz RMS)',
+    '105': "contact angle (line position), radial load (the BPFI line's shaft-rate sidebands)",
+    '130': 'contact angle (line position), resonance and damping (ringing), housing masses '
+           '(RMS)',
+}
+"""What each calibration record was used for (docs/MODEL.md); every other record validates."""
+KURTOSIS_FACTOR = 1.5
+BANDS_HZ = ((10.0, 1000.0), (1000.0, 2500.0), (2500.0, 4000.0), (4000.0, 5500.0))
+BAND_TOLERANCE_DB = 3.0
 # The 6205's frequencies as multiples of the shaft speed (CWRU's figures).
 RATIOS = {'bpfo': 3.5848, 'bpfi': 5.4152, '2xbsf': 2 * 2.3567}
 
@@ -88,6 +105,25 @@ def plain_envelope_lines(x: np.ndarray, fs: float, shaft_hz: float) -> dict[str,
         around = (freqs >= 0.75 * line) & (freqs <= 1.25 * line) & ~inside
         out[name] = 20.0 * math.log10(spec[inside].max() / np.median(spec[around]))
     return out
+
+
+def band_rms(x: np.ndarray, fs: float = 12000.0) -> list[float]:
+    """RMS (m/s^2) in each of ``BANDS_HZ`` from a Welch spectrum."""
+    freqs, psd = signal.welch(x - x.mean(), fs, nperseg=4096)
+    out = []
+    for lo, hi in BANDS_HZ:
+        sel = (freqs >= lo) & (freqs < hi)
+        out.append(float(math.sqrt(np.trapezoid(psd[sel], freqs[sel]))))
+    return out
+
+
+def strike_variation(x: np.ndarray, fault_hz: float, fs: float = 12000.0) -> float:
+    """Coefficient of variation of the impacts' envelope peaks (2-5.5 kHz), one per period."""
+    sos = signal.butter(4, (2000.0, 5500.0), 'bandpass', fs=fs, output='sos')
+    env = np.abs(signal.hilbert(signal.sosfiltfilt(sos, x - x.mean())))
+    peaks, _ = signal.find_peaks(env, distance=max(1, int(0.7 * fs / fault_hz)))
+    heights = env[peaks]
+    return float(heights.std() / heights.mean())
 
 
 def waveform_stats(x: np.ndarray) -> tuple[float, float, float]:
@@ -159,9 +195,11 @@ def main() -> None:
     print(f'machine: {describe()}; {time.strftime("%Y-%m-%d")}')
     print(f'records: {args.cwru}; {args.seconds:g} s each; overrides: {overrides or "none"}')
     print()
-    print('| record | fault | | RMS m/s² | kurtosis | crest | BPFO dB | BPFI dB | 2×BSF dB |'
-          ' targets |')
-    print('|---|---|---|---|---|---|---|---|---|---|')
+    print('| record | fault | role | | RMS m/s² | kurtosis | crest | BPFO dB | BPFI dB | 2×BSF dB '
+          '| strike CV | targets |')
+    print('|---|---|---|---|---|---|---|---|---|---|---|---|')
+    healthy_bands = None
+    rig_bands = []
     misses = 0
     for path in find_records(args.cwru):
         rec = load_mat(path)
@@ -175,8 +213,13 @@ def main() -> None:
         r_lines = plain_envelope_lines(real, 12000, shaft)
         params = {**scenario(labels, rec.rpm), **overrides}
         runs = []
+        key = {'outer race': 'bpfo', 'inner race': 'bpfi', 'ball': '2xbsf'}.get(
+            labels.get('fault', 'none'))
+        fault_hz = RATIOS[key] * shaft if key else 0.0
+        models = []
         for seed in range(args.seeds):
             model, _ = simulate({**params, 'seed': seed}, real.size / 12000)
+            models.append(model)
             runs.append((waveform_stats(model), plain_envelope_lines(model, 12000, shaft)))
         m_stats = tuple(float(np.median([r[0][j] for r in runs])) for j in range(3))
         m_lines = {k: float(np.median([r[1][k] for r in runs])) for k in RATIOS}
@@ -185,22 +228,58 @@ def main() -> None:
         size = labels.get('fault_diameter_in', '')
         where = labels.get('outer_race_position', '')
         name = f'{fault} {size} {where}'.strip()
-        key = {'outer race': 'bpfo', 'inner race': 'bpfi', 'ball': '2xbsf'}.get(fault)
         checks = []
         rms_db = 20 * math.log10(m_stats[0] / r_stats[0])
         checks.append(f'RMS {rms_db:+.1f} dB')
         ok = abs(rms_db) <= TOLERANCE_DB
+        r_cv = m_cv = ''
         if key:
             line_db = m_lines[key] - r_lines[key]
             lo, hi = spread[key]
             checks.append(f'line {line_db:+.1f} dB (seeds {lo:.1f}..{hi:.1f})')
             ok = ok and abs(line_db) <= TOLERANCE_DB
+            kurt_ratio = m_stats[1] / r_stats[1]
+            checks.append(f'kurtosis ×{kurt_ratio:.2f}')
+            ok = ok and 1.0 / KURTOSIS_FACTOR <= kurt_ratio <= KURTOSIS_FACTOR
+            r_cv = f'{strike_variation(real, fault_hz):.2f}'
+            m_cv = f'{np.median([strike_variation(m, fault_hz) for m in models]):.2f}'
+        else:
+            healthy_bands = (band_rms(real), [float(np.median(b)) for b in
+                                              zip(*(band_rms(m) for m in models), strict=True)])
         verdict = 'met' if ok else 'MISSED'
         misses += not ok
+        rig_bands.append((rec.record, name, band_rms(real), band_rms(models[0])))
+        role = 'calibration' if rec.record in FITTED else 'validation'
         r = fmt(*r_stats, r_lines).split()
         m = fmt(*m_stats, m_lines).split()
-        print(f'| {rec.record} | {name} | real | ' + ' | '.join(r) + ' | |')
-        print('| | | model | ' + ' | '.join(m) + f' | {verdict}: {", ".join(checks)} |')
+        print(f'| {rec.record} | {name} | {role} | real | ' + ' | '.join(r) + f' | {r_cv} | |')
+        print('| | | | model | ' + ' | '.join(m) + f' | {m_cv} | {verdict}: {", ".join(checks)} |')
+    print()
+    print('Calibration records and what was fitted to each (docs/MODEL.md):')
+    for record, what in FITTED.items():
+        print(f'- {record}: {what}')
+    if healthy_bands is not None:
+        real_b, model_b = healthy_bands
+        print()
+        print(f'Healthy record, RMS by band (target ±{BAND_TOLERANCE_DB:g} dB of the rig in '
+              'each):')
+        print('| band Hz | rig m/s² | model m/s² | model − rig dB | |')
+        print('|---|---|---|---|---|')
+        for (lo, hi), rb, mb in zip(BANDS_HZ, real_b, model_b, strict=True):
+            db = 20.0 * math.log10(mb / rb)
+            ok = abs(db) <= BAND_TOLERANCE_DB
+            misses += not ok
+            print(f'| {lo:g}–{hi:g} | {rb:.2f} | {mb:.2f} | {db:+.1f} | '
+                  f'{"met" if ok else "MISSED"} |')
+    print()
+    print('RMS by band of every record, rig / model (seed 0), m/s²: which bands the bearing '
+          'path excites')
+    print('| record | fault | ' + ' | '.join(f'{lo:g}–{hi:g} Hz' for lo, hi in BANDS_HZ) + ' |')
+    print('|---|---|' + '---|' * len(BANDS_HZ))
+    for record, name, rb, mb in rig_bands:
+        print(f'| {record} | {name} | '
+              + ' | '.join(f'{r:.2f} / {m:.2f}' for r, m in zip(rb, mb, strict=True))
+              + ' |')
     if not args.skip_healthy:
         print()
         print(f'Healthy model, {args.healthy_seconds:g} s per point, limit {LINE_LIMIT_DB:g} dB '

@@ -41,7 +41,7 @@
     lubricant.pressure_viscosity: 2.0e-08  # Pressure-viscosity coefficient alpha [1/Pa]
     lubricant.density: 870.0  # Lubricant density [kg/m^3]
     lubricant.ball_drag_coefficient: 2.0  # Effective drag coefficient of a ball moving through the oil/air mixture (churning; sets the cage drag, hence the slip level)
-    lubricant.traction_max: 0.02  # Limiting traction coefficient of eq. 34
+    lubricant.traction_max: 0.06  # Limiting traction coefficient of eq. 34: that of a mineral oil film at the contact pressures of a ball bearing (Johnson & Tevaarwerk 1977, 0.05-0.08; the paper's 0.02 let the cage skid by 19 % at 12000 rpm)
     lubricant.traction_slope: 0.4  # Initial slope of the traction curve d mu / d v (eq. 34 made continuous) [s/m]
     housing.mass: 0.7  # Mass of the housing and outer race share that the balls push on [kg]
     housing.stiffness: 35000000.0  # Stiffness of the housing support to the machine frame [N/m]

@@ -6,6 +6,13 @@ The model runs at each record's operating point (``bench/realism.py``: speed fro
 rig's radial load, the record's defect) and both go through the bench's plain envelope
 analysis, which is independent of ``bearing_sim_ros.dsp``. The targets are those of the realism
 issue: RMS and the fault line within +-6 dB of the real record's.
+
+Calibration and validation are kept apart (docs/MODEL.md, "Calibration against the CWRU rig"):
+a test on the record a quantity was fitted to only guards against drift and says so; the
+others check the model on records nothing was fitted to. Fitted: the contact angle to 130's
+and 105's line positions, the radial load to 105's sidebands, the resonance and its damping to
+130's ringing, the housing masses to 130's RMS, the roughness to 97's floor. Validation: 118,
+170, 223 and 235 (other sizes, 1 hp, ball faults) and 105's level.
 """
 
 import math
@@ -35,11 +42,17 @@ def real_and_model(name):
     return rec, real, model, sim
 
 
+SIZE_SCALING = ('a pit wider than 0.007 in takes far more of the contact load than the rig '
+                'shows (its big pits strike intermittently; docs/MODEL.md, known limits)')
+
+
 @pytest.mark.parametrize('name', [
-    'OR007at6_0_excerpt.mat', 'IR007_0_excerpt.mat', 'B007_0_excerpt.mat',
-    pytest.param('B021_1_excerpt.mat', marks=pytest.mark.xfail(
-        strict=True, reason="a 0.021 in ball pit strikes ~15x harder in the model than CWRU "
-                            "223's bursts (docs/MODEL.md, known limits)")),
+    'OR007at6_0_excerpt.mat',          # calibration: the housing masses were fitted to its RMS
+    'IR007_0_excerpt.mat', 'B007_0_excerpt.mat',
+    pytest.param('B021_1_excerpt.mat', marks=pytest.mark.xfail(strict=True, reason=SIZE_SCALING)),
+    pytest.param('IR014_1_excerpt.mat', marks=pytest.mark.xfail(strict=True, reason=SIZE_SCALING)),
+    pytest.param('OR021at6_1_excerpt.mat', marks=pytest.mark.xfail(strict=True,
+                                                                 reason=SIZE_SCALING)),
 ])
 def test_defect_is_as_loud_as_the_real_one(name):
     rec, real, model, _ = real_and_model(name)
@@ -80,9 +93,27 @@ def ring(x, period):
     return freq, -slope / (2 * math.pi * freq)
 
 
+KURTOSIS = ('the rig is more impulsive than the model for big pits and less for small ones '
+            '(docs/MODEL.md, known limits)')
+
+
+@pytest.mark.parametrize('name', [
+    pytest.param(n, marks=pytest.mark.xfail(strict=True, reason=KURTOSIS))
+    for n in ('OR007at6_0_excerpt.mat', 'IR007_0_excerpt.mat', 'B007_0_excerpt.mat',
+              'B021_1_excerpt.mat', 'IR014_1_excerpt.mat', 'OR021at6_1_excerpt.mat')])
+def test_defect_is_as_impulsive_as_the_real_one(name):
+    # Realism issue: kurtosis within a factor 1.5 of the rig's. An RMS can match with the
+    # wrong waveform (118's "pass" comes from rare bursts: kurtosis 69 against 3).
+    _, real, model, _ = real_and_model(name)
+    ratio = waveform_stats(model)[1] / waveform_stats(real)[1]
+    assert 1 / 1.5 <= ratio <= 1.5, f'kurtosis model / rig {ratio:.2f}'
+
+
 def test_impacts_ring_like_the_rigs_housing():
-    rec, real, model, sim = real_and_model('OR007at6_0_excerpt.mat')
-    f_real, zeta_real = ring(real, 1 / 107.6)
+    # Validation: the resonance and its damping were fitted to 130's ringing (0.007 in, 0 hp);
+    # 235 (0.021 in, 1 hp, another bearing in the same housing) was not used.
+    rec, real, model, sim = real_and_model('OR021at6_1_excerpt.mat')
+    f_real, zeta_real = ring(real, 1 / (3.5848 * rec.rpm / 60.0))
     f_model, zeta_model = ring(model, 1 / sim.frequencies().bpfo)
     assert f_model == pytest.approx(f_real, rel=0.05)
     assert 0.5 < zeta_model / zeta_real < 2.0
@@ -100,10 +131,12 @@ def envelope_peak(x, target):
 
 
 def test_fault_lines_sit_where_the_rigs_do():
-    # The rig's cage runs 0.3 % faster than the kinematics of a zero contact angle allow (its
-    # bearing is axially preloaded, docs/MODEL.md): the model's lines fall where the real ones
-    # do, within 0.15 % (the files give the speed to 1 rpm, 0.06 %).
-    for name, ratio in (('OR007at6_0_excerpt.mat', 3.5848), ('IR007_0_excerpt.mat', 5.4152)):
+    # Validation: the contact angle (clearance and preload) was fitted to the line positions
+    # of 130 and 105 (0 hp, 1796-1797 rpm); 235 and 170 are other bearings at 1 hp and
+    # 1771-1774 rpm. The rig's cage runs 0.3 % faster than the kinematics of a zero contact
+    # angle allow (its bearing is axially preloaded, docs/MODEL.md): the model's lines fall
+    # where the real ones do, within 0.15 % (the files give the speed to 1 rpm, 0.06 %).
+    for name, ratio in (('OR021at6_1_excerpt.mat', 3.5848), ('IR014_1_excerpt.mat', 5.4152)):
         rec, real, model, _ = real_and_model(name)
         target = ratio * rec.rpm / 60.0
         assert envelope_peak(model, target) == pytest.approx(envelope_peak(real, target),

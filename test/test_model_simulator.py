@@ -285,6 +285,26 @@ def test_cage_slip_trends_match_the_paper_and_stay_in_the_measured_range():
     assert grid[3600, 2000] < grid[3600, 100]
 
 
+@pytest.mark.slow
+def test_cage_slip_stays_below_3_percent_over_the_whole_speed_and_load_range():
+    # Realism issue: with the limiting traction of a mineral oil film (Johnson & Tevaarwerk
+    # 1977) the cage of the default (preloaded) bearing never skids by more than the few
+    # percent real fault lines show, at any speed and load the parameters allow; with the
+    # paper's 0.02 it skidded by 19-24 % at 12000 rpm below 450 N.
+    worst = 0.0
+    for rpm in (60.0, 1750.0, 6000.0, 12000.0):
+        for load in (10.0, 450.0, 4000.0):
+            sim = BearingSimulator({'shaft_speed_rpm': rpm, 'radial_load': load})
+            sim.step(1200)
+            assert sim.cage_slip >= 0.0
+            worst = max(worst, sim.cage_slip)
+    assert worst < 0.03
+    paper_limit = BearingSimulator({'shaft_speed_rpm': 12000.0, 'radial_load': 10.0,
+                                    'lubricant.traction_max': 0.02})
+    paper_limit.step(1200)
+    assert paper_limit.cage_slip > 0.1
+
+
 def test_slip_is_an_outcome_of_drag_against_traction():
     thin = BearingSimulator({'lubricant.ball_drag_coefficient': 0.5})
     thick = BearingSimulator({'lubricant.ball_drag_coefficient': 8.0})

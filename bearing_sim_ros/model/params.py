@@ -115,7 +115,9 @@ SPECS: tuple[ParamSpec, ...] = (
     _p('lubricant.ball_drag_coefficient', 2.0, 'Effective drag coefficient of a ball moving '
        'through the oil/air mixture (churning; sets the cage drag, hence the slip level)', '',
        0.0, 100.0),
-    _p('lubricant.traction_max', 0.02, 'Limiting traction coefficient of eq. 34', '',
+    _p('lubricant.traction_max', 0.06, 'Limiting traction coefficient of eq. 34: that of a '
+       'mineral oil film at the contact pressures of a ball bearing (Johnson & Tevaarwerk '
+       "1977, 0.05-0.08; the paper's 0.02 let the cage skid by 19 % at 12000 rpm)", '',
        0.001, 0.2, low_open=True),
     _p('lubricant.traction_slope', 0.4, 'Initial slope of the traction curve d mu / d v '
        '(eq. 34 made continuous)', 's/m', 0.01, 100.0),
