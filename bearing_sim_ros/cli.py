@@ -189,6 +189,12 @@ def _resolve_config(path: str) -> str:
 
 def cmd_run(args) -> int:
     """Sim + analyzer (+ recorder) in one process until --duration or Ctrl-C."""
+    import os
+
+    from bearing_sim_ros.domain import domain_id_problem
+    problem = domain_id_problem(os.environ.get('ROS_DOMAIN_ID'))
+    if problem:     # before the scenario's model is built and compiled
+        raise CliError(f'run: {problem}')
     values = scenario(args.config, args.set, None if args.config else DEMO_SCENARIO)
     if args.record:
         _new_bag(args.record, '--record')

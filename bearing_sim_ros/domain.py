@@ -9,6 +9,9 @@ process's life (the lock dies with the process, even after SIGKILL), and :func:`
 it and localhost-only discovery into ``os.environ`` for rclpy and every child process. The test
 suite (``test/conftest.py``) and the benches use the same lock files, so they never collide.
 
+:func:`domain_id_problem` checks a ``ROS_DOMAIN_ID`` before rclpy starts: Fast DDS cannot
+open the ports of a domain above 232 and says so in a raw RTPS error after rclpy has started.
+
 No rclpy here: the environment must be set before rclpy creates a context.
 """
 
@@ -23,7 +26,32 @@ from typing import IO
 DOMAIN_IDS = range(1, 102)
 """Domain IDs that are safe on Linux (UDP port ranges); 0, everybody's default, is left out."""
 
+MAX_DOMAIN_ID = 232
+"""Largest domain ID whose RTPS ports fit in 16 bits with the default port base (ROS 2 docs,
+*About Domain ID*: 0..232; on Linux 0..101 and 215..232 stay clear of the ephemeral ports)."""
+
 _held: dict[int, IO] = {}
+
+
+def domain_id_problem(value: str | None) -> str | None:
+    """Return why ``value`` (a ``ROS_DOMAIN_ID``) is no usable domain ID, or None if it is.
+
+    Unset or empty means rcl's default, 0. Anything else must be a decimal integer in
+    [0, :data:`MAX_DOMAIN_ID`].
+
+    >>> domain_id_problem('42') is None, domain_id_problem('') is None
+    (True, True)
+    >>> print(domain_id_problem('233'))
+    ROS_DOMAIN_ID=233 is out of range: an integer in [0, 232] (0..101 are safe on Linux)
+    """
+    if value is None or not value.strip():
+        return None
+    text = value.strip()
+    if text.isdigit() and int(text) <= MAX_DOMAIN_ID:
+        return None
+    what = 'is out of range' if text.isdigit() else 'is not a number'
+    return (f'ROS_DOMAIN_ID={value} {what}: an integer in [0, {MAX_DOMAIN_ID}] '
+            f'(0..{DOMAIN_IDS[-1]} are safe on Linux)')
 
 
 def lock_path(domain: int) -> Path:

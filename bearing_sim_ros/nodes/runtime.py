@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Mapping, Sequence
 import inspect
+import os
 import re
 import sys
 import time
@@ -27,6 +28,7 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 from rclpy.subscription import Subscription
 
+from bearing_sim_ros.domain import domain_id_problem
 from bearing_sim_ros.nodes.descriptors import NodeParameterError, warn_files_without_entry
 from bearing_sim_ros.signals import StopRequest, stop_on_signals
 
@@ -147,7 +149,14 @@ def exit_if_help(args: Sequence[str] | None, doc: str | None, name: str, params:
 
 
 def init_rclpy(args=None) -> str | None:
-    """``rclpy.init`` without rclpy's signal handlers; an error text for bad ROS arguments."""
+    """``rclpy.init`` without rclpy's signal handlers; an error text for bad ROS arguments.
+
+    A ``ROS_DOMAIN_ID`` Fast DDS cannot use (:func:`~bearing_sim_ros.domain.domain_id_problem`)
+    is refused before rclpy starts: it would end later in a raw RTPS error.
+    """
+    problem = domain_id_problem(os.environ.get('ROS_DOMAIN_ID'))
+    if problem:
+        return f'error: {problem}'
     try:
         rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     except RuntimeError as err:  # rclpy._rclpy_pybind11.RCLError
