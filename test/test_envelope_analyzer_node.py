@@ -2,6 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 """The envelope_analyzer node: alarms on /diagnostics and vibration/alarms, bad input, STALE."""
 
+import re
 import signal
 
 import numpy as np
@@ -448,3 +449,29 @@ def test_the_ball_status_says_while_its_average_fills(ros):
     assert last['note'].startswith('averaging: 5 of 9 windows'), last
     assert ball[-1].message.endswith(f"; {last['note']}")
     assert values(rig.statuses(': outer race')[-1])['note'] == ''
+
+
+NOT_A_NUMBER = re.compile(r'\b(nan|inf)\b', re.IGNORECASE)
+
+
+@pytest.mark.parametrize('stream', ['silence', 'noise'])
+def test_no_status_value_or_message_says_nan(ros, stream):
+    """A number that is not known is an empty value, and "n/a" in prose: never 'nan'.
+
+    Silence (a dead sensor: no alarm evaluated, no number known) and plain noise (windows whose
+    lines have too few neighbours or harmonics for a number) are where NaN features come from.
+    """
+    rig = Rig(ros)
+    rng = np.random.default_rng(3)
+    x = (np.zeros((3 * FS, 2)) if stream == 'silence'
+         else rng.normal(0.0, 0.5, (3 * FS, 2)))
+    rig.stream(x)
+    statuses = [s for arr in rig.diag for s in arr.status] + rig.alarms
+    assert rig.node.stats['windows'] >= 4 and statuses
+    for s in statuses:
+        assert not NOT_A_NUMBER.search(s.message), (s.name, s.message)
+        for kv in s.values:
+            assert not NOT_A_NUMBER.search(kv.value), (s.name, kv.key, kv.value)
+    modes = [s for s in rig.diag[-1].status if s.name.endswith('outer race')]
+    if stream == 'silence':     # nothing known: the numbers are empty, not made up
+        assert {values(modes[0])[k] for k in ('expected_hz', 'peak_hz', 'snr_db')} == {''}

@@ -93,7 +93,7 @@ class AlarmMonitor(Node):
         elapsed = self.elapsed()
         values = {kv.key: kv.value for kv in msg.values}
         detail = ', '.join(f'{k} {values[k]}' for k in ('expected_hz', 'peak_hz', 'snr_db')
-                           if k in values)
+                           if values.get(k))     # '' = not known (no number to print)
         old = LEVELS.get(before, 'none')
         new = LEVELS.get(msg.level, str(msg.level))
         self.transitions.append((elapsed, msg.name, old, new))

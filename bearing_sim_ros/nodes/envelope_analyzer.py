@@ -35,6 +35,7 @@ from bearing_sim_ros.dsp import config as dsp_config
 from bearing_sim_ros.dsp.frequencies import MODE_LABELS, MODES
 from bearing_sim_ros.dsp.inputs import SpeedSource, StaleInput
 from bearing_sim_ros.dsp.streaming import StreamingAnalyzer, WindowResult
+from bearing_sim_ros.interface.diagnostic_text import prose_number, value_text
 from bearing_sim_ros.interface.messages import (
     ACCEL_TOPIC,
     ALARMS_DEPTH,
@@ -75,9 +76,8 @@ LEVEL_TEXT = {DiagnosticStatus.OK: 'OK', DiagnosticStatus.WARN: 'WARN',
 
 
 def _kv(key: str, value) -> KeyValue:
-    if isinstance(value, float):
-        value = 'nan' if not math.isfinite(value) else f'{value:.3f}'
-    return KeyValue(key=key, value=str(value))
+    """Return a status value: a float to 3 decimals, '' if it is not finite (never 'nan')."""
+    return KeyValue(key=key, value=value_text(value))
 
 
 class EnvelopeAnalyzer(Node):
@@ -244,7 +244,7 @@ class EnvelopeAnalyzer(Node):
         cloud = spectrum_cloud(self._classes, w.freqs_hz, w.amplitude, w.end_ns, frame_id)
         self._spectrum_pub.publish(cloud)
 
-        shaft = 'nan' if w.shaft_hz is None else f'{w.shaft_hz:.3f}'
+        shaft = value_text(w.shaft_hz)
         band = f'{w.band.low_hz:.0f}..{w.band.high_hz:.0f}'
         for m in MODES:
             common = [_kv('shaft_hz', shaft), _kv('speed_source', source), _kv('band_hz', band),
@@ -256,20 +256,23 @@ class EnvelopeAnalyzer(Node):
                     'speed_fallback_rpm = 0); fault frequencies unknown')
                 self._statuses[m] = self._mode_status(
                     m, DiagnosticStatus.STALE, why,
-                    [_kv('expected_hz', 'nan'), _kv('peak_hz', 'nan'), _kv('snr_db', 'nan'),
+                    [_kv('expected_hz', ''), _kv('peak_hz', ''), _kv('snr_db', ''),
                      _kv('harmonics', '0'), *common, _kv('trusted', 'false')])
                 continue
             d = w.detections[m]
             if math.isfinite(d.snr_db):
                 self._snr_pubs[m].publish(Float64(data=float(d.snr_db)))
             level = LEVELS[w.levels[m]]
-            harm = ', '.join(f'{p.order}x {p.peak_hz:.1f} Hz {p.snr_db:.1f} dB'
+            harm = ', '.join(f'{p.order}x {prose_number(p.peak_hz, unit=" Hz")} '
+                             f'{prose_number(p.snr_db, unit=" dB")}'
                              + (f' (explained by {p.explained_by})' if p.explained_by else '')
                              for p in d.peaks)
-            msg = (f'{LEVEL_TEXT[level]}: {MODE_LABELS[m]} line {d.expected_hz:.2f} Hz, '
-                   f'{d.snr_db:.1f} dB over the floor, {d.detected_harmonics}/{len(d.peaks)} '
-                   f'harmonics above {self._params["detect.warn_db"]:g} dB, harmonic sum '
-                   f'{d.sum_snr_db:.1f} dB' + (f'; {d.note}' if d.note else ''))
+            msg = (f'{LEVEL_TEXT[level]}: {MODE_LABELS[m]} line '
+                   f'{prose_number(d.expected_hz, ".2f", " Hz")}, '
+                   f'{prose_number(d.snr_db, unit=" dB")} over the floor, '
+                   f'{d.detected_harmonics}/{len(d.peaks)} harmonics above '
+                   f'{self._params["detect.warn_db"]:g} dB, harmonic sum '
+                   f'{prose_number(d.sum_snr_db, unit=" dB")}' + (f'; {d.note}' if d.note else ''))
             self._statuses[m] = self._mode_status(m, level, msg, [
                 _kv('expected_hz', d.expected_hz), _kv('peak_hz', d.peak_hz),
                 _kv('snr_db', d.snr_db), _kv('harmonics', d.detected_harmonics),
