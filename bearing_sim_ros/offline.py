@@ -27,7 +27,7 @@ import numpy as np
 
 from . import runinfo
 from .bag.meta import ros_distro
-from .interface.messages import SIM_TOPIC_TYPES
+from .interface.messages import SIM_TOPIC_TYPES, default_hardware_id
 from .simstream import CdrEncoder, next_batch
 
 if TYPE_CHECKING:
@@ -105,7 +105,8 @@ def simulate_bag(values: Mapping[str, Any], duration: float, out: str,
         raise OfflineError(f'--duration {duration:g}: the bag would take up to {need / 1e9:.3g} '
                            f'GB and {parent} has {free / 1e9:.3g} GB free')
     batches = max(1, math.ceil(duration * sim.sample_rate / batch_size))
-    encoder = CdrEncoder(params['frame_id'], hardware_id=params['hardware_id'] or '/')
+    encoder = CdrEncoder(params['frame_id'], hardware_id=params['hardware_id']
+                         or default_hardware_id('/', params['frame_id']))
     topics = {rel: '/' + rel for rel in SIM_TOPIC_TYPES}
     offered = [QosProfile(history=1, depth=STREAM_QOS_DEPTH, reliability=1, durability=1)]
     wall0 = time.perf_counter()

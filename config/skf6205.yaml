@@ -8,7 +8,7 @@
     batch_size: 1200  # Samples per published batch [samples]
     time_scale: 1.0  # Simulated seconds per wall-clock second (1 = real time)
     frame_id: bearing_housing  # header.frame_id of the published messages
-    hardware_id: ''  # DiagnosticStatus.hardware_id of every status: the device (bearing) this stream comes from; '' = the node's namespace
+    hardware_id: ''  # DiagnosticStatus.hardware_id of every status: the device (bearing) this stream comes from; '' = the node's namespace, at the root the frame_id
     shaft_speed_rpm: 1750.0  # Shaft speed [rpm]
     radial_load: 450.0  # Radial load on the shaft, acting towards 6 o'clock (-y) [N]
     defect.location: none  # Local defect: none, outer race, inner race or one ball

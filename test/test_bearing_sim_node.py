@@ -314,3 +314,43 @@ def test_edges_of_the_ranges_run_live_and_at_start_up(ros, processes):
 
 if __name__ == '__main__':
     sys.exit(pytest.main([__file__, '-v']))
+
+
+@pytest.mark.parametrize('frame_id', ['bearing_housing', 'motor_de_bearing'])
+def test_at_the_root_hardware_id_is_the_sensor_frame_for_sim_and_analyzer(ros, frame_id):
+    """Issue 27: in the root namespace every status had ``hardware_id`` '/' (the namespace).
+
+    There the device is named by the stream's frame (the sim's ``frame_id``); the analyzer
+    takes it from the batches, so both say the same device.
+    """
+    from diagnostic_msgs.msg import DiagnosticArray
+    from rclpy.parameter import Parameter
+
+    from bearing_sim_ros.nodes.bearing_sim import BearingSimNode
+    from bearing_sim_ros.nodes.envelope_analyzer import EnvelopeAnalyzer
+
+    ids: dict[str, set] = {}
+
+    def on_diagnostics(msg):
+        for s in msg.status:
+            ids.setdefault(s.name, set()).add(s.hardware_id)
+
+    ros.node('diagnostics_watch').create_subscription(DiagnosticArray, '/diagnostics',
+                                                      on_diagnostics, 100)
+    analyzer = ros.add(EnvelopeAnalyzer(context=ros.context))
+    sim = ros.add(BearingSimNode(context=ros.context, parameter_overrides=[
+        Parameter('frame_id', value=frame_id)]))
+    try:
+        assert ros.spin_until(lambda: '/bearing_sim: stream' in ids
+                              and analyzer.stats['windows'] >= 2, 30.0), sorted(ids)
+        ros.spin_for(0.3)
+    finally:
+        sim.stop()
+    assert ids['/bearing_sim: stream'] == {frame_id}
+    analyzed = {name: got for name, got in ids.items()
+                if name.startswith('/envelope_analyzer: ')}
+    assert set(analyzed) >= {'/envelope_analyzer: outer race', '/envelope_analyzer: input'}
+    # Before its first batch the analyzer can only assume the sim's default frame.
+    assert all(got - {'bearing_housing'} == {frame_id} - {'bearing_housing'}
+               for got in analyzed.values()), analyzed
+    assert all(frame_id in got for got in analyzed.values()), analyzed

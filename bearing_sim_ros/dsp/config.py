@@ -121,7 +121,8 @@ NODE_SPECS: tuple[ParamSpec, ...] = (
     _p('stale_timeout_s', 2.0, 'No vibration/accel for this long -> STALE status', 's',
        0.1, 3600.0),
     _p('hardware_id', '', 'DiagnosticStatus.hardware_id of every status: the device (bearing) '
-       "analyzed; '' = the node's namespace (as the bearing_sim it listens to)"),
+       "analyzed; '' = the node's namespace, at the root the batches' frame_id (as the "
+       'bearing_sim it listens to)'),
 )
 """Parameters of the node only (speed source and staleness)."""
 

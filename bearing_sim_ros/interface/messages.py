@@ -59,6 +59,24 @@ ALARMS_DEPTH = 4
 """Transient-local depth of ``vibration/alarms``: one snapshot of the four modes."""
 
 
+def default_hardware_id(namespace: str, frame_id: str) -> str:
+    """Return the ``hardware_id`` of a bearing's statuses when none is given.
+
+    The device a status is about: the bearing's namespace (``/line3/pump7``), the same for its
+    simulator and its analyzer. A node in the root namespace has no such name: there it is the
+    sensor's frame, the batches' ``header.frame_id`` (``bearing_housing`` by default), and
+    ``/`` only if that is empty too.
+
+    >>> default_hardware_id('/line3/pump7', 'bearing_housing')
+    '/line3/pump7'
+    >>> default_hardware_id('/', 'bearing_housing'), default_hardware_id('/', '')
+    ('bearing_housing', '/')
+    """
+    if namespace.strip('/'):
+        return namespace
+    return frame_id or '/'
+
+
 @dataclass(frozen=True)
 class MessageClasses:
     """The four message classes a point cloud is made of, from rclpy or a rosbags typestore."""

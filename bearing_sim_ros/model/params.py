@@ -43,7 +43,8 @@ SPECS: tuple[ParamSpec, ...] = (
     _p('frame_id', 'bearing_housing', 'header.frame_id of the published messages',
        node_only=True),
     _p('hardware_id', '', 'DiagnosticStatus.hardware_id of every status: the device (bearing) '
-       "this stream comes from; '' = the node's namespace", node_only=True),
+       "this stream comes from; '' = the node's namespace, at the root the frame_id",
+       node_only=True),
     # Operating point (live).
     _p('shaft_speed_rpm', 1750.0, 'Shaft speed', 'rpm', 60.0, 12000.0, live=True),
     _p('radial_load', 450.0, "Radial load on the shaft, acting towards 6 o'clock (-y)", 'N',

@@ -38,6 +38,7 @@ from bearing_sim_ros.interface.messages import (
     STREAM_DEPTH,
     TRUTH_TOPIC,
     MessageClasses,
+    default_hardware_id,
     point_cloud,
 )
 from bearing_sim_ros.model import BearingSimulator, ParameterError
@@ -88,7 +89,8 @@ class BearingSimNode(Node):
         warn_unknown_overrides(self)
         self.batch_size = values['batch_size']
         self.frame_id = values['frame_id']
-        self.hardware_id = values['hardware_id'] or self.get_namespace()
+        self.hardware_id = (values['hardware_id']
+                            or default_hardware_id(self.get_namespace(), self.frame_id))
         self.time_scale = values['time_scale']
         self._classes = MessageClasses.rclpy()
         self._lock = threading.Lock()

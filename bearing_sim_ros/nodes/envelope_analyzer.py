@@ -45,8 +45,10 @@ from bearing_sim_ros.interface.messages import (
     SPECTRUM_TOPIC,
     SPEED_TOPIC,
     MessageClasses,
+    default_hardware_id,
     spectrum_cloud,
 )
+from bearing_sim_ros.model.params import SPEC_BY_NAME as SIM_SPECS
 from bearing_sim_ros.model.params import ParameterError
 from bearing_sim_ros.nodes.descriptors import (
     NodeParameterError,
@@ -91,6 +93,7 @@ class EnvelopeAnalyzer(Node):
         except ParameterError as err:       # a cross-field rule
             raise NodeParameterError(f'{self.get_name()}: invalid parameter {err}') from None
         self._analyzer = StreamingAnalyzer(dsp_config.AnalyzerConfig.from_params(self._params))
+        self._frame_id = SIM_SPECS['frame_id'].default    # the stream's, from its first batch
         warn_unknown_overrides(self)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         accept_integers_for_doubles(self, dsp_config.SPECS.values())
@@ -150,8 +153,12 @@ class EnvelopeAnalyzer(Node):
         return SetParametersResult(successful=True)
 
     def _hardware_id(self) -> str:
-        """Return the device every status is about: the parameter, else the namespace."""
-        return self._params['hardware_id'] or self.get_namespace()
+        """Return the device every status is about: the parameter, else the namespace.
+
+        At the root, the frame of the batches analyzed (the sim's default until the first).
+        """
+        return self._params['hardware_id'] or default_hardware_id(self.get_namespace(),
+                                                                  self._frame_id)
 
     # Inputs -----------------------------------------------------------------------------------
 
@@ -176,6 +183,7 @@ class EnvelopeAnalyzer(Node):
             self._reject(str(err))
             return
         self._stale.received(clock_seconds(self))
+        self._frame_id = msg.header.frame_id or self._frame_id
         self._input_level = DiagnosticStatus.OK
         self._input_message = (f'receiving: {self._analyzer.buffered_samples} samples in the '
                                f'window since the last reset')
