@@ -35,6 +35,7 @@ from bearing_sim_ros.dsp import config as dsp_config
 from bearing_sim_ros.dsp.frequencies import MODE_LABELS, MODES
 from bearing_sim_ros.dsp.inputs import SpeedSource, StaleInput
 from bearing_sim_ros.dsp.streaming import StreamingAnalyzer, WindowResult
+from bearing_sim_ros.interface.diagnostic_text import prose_number, value_text
 from bearing_sim_ros.interface.messages import (
     ACCEL_TOPIC,
     ALARMS_DEPTH,
@@ -44,8 +45,10 @@ from bearing_sim_ros.interface.messages import (
     SPECTRUM_TOPIC,
     SPEED_TOPIC,
     MessageClasses,
+    default_hardware_id,
     spectrum_cloud,
 )
+from bearing_sim_ros.model.params import SPEC_BY_NAME as SIM_SPECS
 from bearing_sim_ros.model.params import ParameterError
 from bearing_sim_ros.nodes.descriptors import (
     NodeParameterError,
@@ -75,9 +78,8 @@ LEVEL_TEXT = {DiagnosticStatus.OK: 'OK', DiagnosticStatus.WARN: 'WARN',
 
 
 def _kv(key: str, value) -> KeyValue:
-    if isinstance(value, float):
-        value = 'nan' if not math.isfinite(value) else f'{value:.3f}'
-    return KeyValue(key=key, value=str(value))
+    """Return a status value: a float to 3 decimals, '' if it is not finite (never 'nan')."""
+    return KeyValue(key=key, value=value_text(value))
 
 
 class EnvelopeAnalyzer(Node):
@@ -91,6 +93,7 @@ class EnvelopeAnalyzer(Node):
         except ParameterError as err:       # a cross-field rule
             raise NodeParameterError(f'{self.get_name()}: invalid parameter {err}') from None
         self._analyzer = StreamingAnalyzer(dsp_config.AnalyzerConfig.from_params(self._params))
+        self._frame_id = SIM_SPECS['frame_id'].default    # the stream's, from its first batch
         warn_unknown_overrides(self)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         accept_integers_for_doubles(self, dsp_config.SPECS.values())
@@ -150,8 +153,12 @@ class EnvelopeAnalyzer(Node):
         return SetParametersResult(successful=True)
 
     def _hardware_id(self) -> str:
-        """Return the device every status is about: the parameter, else the namespace."""
-        return self._params['hardware_id'] or self.get_namespace()
+        """Return the device every status is about: the parameter, else the namespace.
+
+        At the root, the frame of the batches analyzed (the sim's default until the first).
+        """
+        return self._params['hardware_id'] or default_hardware_id(self.get_namespace(),
+                                                                  self._frame_id)
 
     # Inputs -----------------------------------------------------------------------------------
 
@@ -176,6 +183,7 @@ class EnvelopeAnalyzer(Node):
             self._reject(str(err))
             return
         self._stale.received(clock_seconds(self))
+        self._frame_id = msg.header.frame_id or self._frame_id
         self._input_level = DiagnosticStatus.OK
         self._input_message = (f'receiving: {self._analyzer.buffered_samples} samples in the '
                                f'window since the last reset')
@@ -244,7 +252,7 @@ class EnvelopeAnalyzer(Node):
         cloud = spectrum_cloud(self._classes, w.freqs_hz, w.amplitude, w.end_ns, frame_id)
         self._spectrum_pub.publish(cloud)
 
-        shaft = 'nan' if w.shaft_hz is None else f'{w.shaft_hz:.3f}'
+        shaft = value_text(w.shaft_hz)
         band = f'{w.band.low_hz:.0f}..{w.band.high_hz:.0f}'
         for m in MODES:
             common = [_kv('shaft_hz', shaft), _kv('speed_source', source), _kv('band_hz', band),
@@ -256,20 +264,23 @@ class EnvelopeAnalyzer(Node):
                     'speed_fallback_rpm = 0); fault frequencies unknown')
                 self._statuses[m] = self._mode_status(
                     m, DiagnosticStatus.STALE, why,
-                    [_kv('expected_hz', 'nan'), _kv('peak_hz', 'nan'), _kv('snr_db', 'nan'),
+                    [_kv('expected_hz', ''), _kv('peak_hz', ''), _kv('snr_db', ''),
                      _kv('harmonics', '0'), *common, _kv('trusted', 'false')])
                 continue
             d = w.detections[m]
             if math.isfinite(d.snr_db):
                 self._snr_pubs[m].publish(Float64(data=float(d.snr_db)))
             level = LEVELS[w.levels[m]]
-            harm = ', '.join(f'{p.order}x {p.peak_hz:.1f} Hz {p.snr_db:.1f} dB'
+            harm = ', '.join(f'{p.order}x {prose_number(p.peak_hz, unit=" Hz")} '
+                             f'{prose_number(p.snr_db, unit=" dB")}'
                              + (f' (explained by {p.explained_by})' if p.explained_by else '')
                              for p in d.peaks)
-            msg = (f'{LEVEL_TEXT[level]}: {MODE_LABELS[m]} line {d.expected_hz:.2f} Hz, '
-                   f'{d.snr_db:.1f} dB over the floor, {d.detected_harmonics}/{len(d.peaks)} '
-                   f'harmonics above {self._params["detect.warn_db"]:g} dB, harmonic sum '
-                   f'{d.sum_snr_db:.1f} dB' + (f'; {d.note}' if d.note else ''))
+            msg = (f'{LEVEL_TEXT[level]}: {MODE_LABELS[m]} line '
+                   f'{prose_number(d.expected_hz, ".2f", " Hz")}, '
+                   f'{prose_number(d.snr_db, unit=" dB")} over the floor, '
+                   f'{d.detected_harmonics}/{len(d.peaks)} harmonics above '
+                   f'{self._params["detect.warn_db"]:g} dB, harmonic sum '
+                   f'{prose_number(d.sum_snr_db, unit=" dB")}' + (f'; {d.note}' if d.note else ''))
             self._statuses[m] = self._mode_status(m, level, msg, [
                 _kv('expected_hz', d.expected_hz), _kv('peak_hz', d.peak_hz),
                 _kv('snr_db', d.snr_db), _kv('harmonics', d.detected_harmonics),
