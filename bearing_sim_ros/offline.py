@@ -559,7 +559,6 @@ def read_bag_streams(path: str, namespaces: list[str] | None = None,
     """
     from .bag.errors import BagError
     from .bag.reader import BagReader
-    from .dsp.frequencies import BEARING_KEYS
 
     settings = _checked(parameters, path)
     if not os.path.exists(path):
@@ -579,7 +578,7 @@ def read_bag_streams(path: str, namespaces: list[str] | None = None,
                                f'{", ".join(found)})')
         found = list(namespaces)
     meta, meta_ns = _metadata(reader, path)
-    bearing = {**{k: meta[k] for k in BEARING_KEYS if k in meta}, **settings.geometry}
+    bearing = {**runinfo.analysis_geometry(meta), **settings.geometry}
     recorded_rate = float(meta.get('sample_rate') or 0)
     rate = float(settings.given.get('sample_rate', recorded_rate))
     _check_for_stream(settings, bearing, rate, path)

@@ -99,6 +99,24 @@ def geometry_record(params: Mapping[str, Any]) -> dict[str, str]:
     return record
 
 
+def analysis_geometry(values: Mapping[str, Any]) -> dict[str, Any]:
+    """Return the ``bearing.*`` values an envelope analysis takes from decoded records.
+
+    ``values`` are records decoded by :func:`decoded`: a bag's parameters and geometry
+    records (``bearing-sim analyze``), or the key/values of the simulator's
+    ``bearing/geometry`` topic (the ``envelope_analyzer`` node), which carry the same
+    geometry record; so a recording and a live stream give the analysis the same bearing.
+    Only the keys of :data:`bearing_sim_ros.dsp.frequencies.BEARING_KEYS` that are present are
+    returned (ball and pitch diameter in m, ball count, contact angle in degrees).
+
+    >>> analysis_geometry({'bearing.ball_count': 12, 'bearing.density': 7850.0, 'x': 1})
+    {'bearing.ball_count': 12}
+    """
+    from .dsp.frequencies import BEARING_KEYS
+
+    return {k: values[k] for k in BEARING_KEYS if k in values}
+
+
 def change_record(params: Mapping[str, Any], time_ns: int) -> dict[str, str]:
     """Build a ``bearing_sim.parameter_change`` record."""
     record = {'time_ns': str(time_ns)}

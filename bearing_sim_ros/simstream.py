@@ -5,7 +5,9 @@
 The ``bearing_sim`` node and ``bearing-sim simulate`` both step the model through
 :func:`next_batch`; the node turns a :class:`SimBatch` into rclpy messages, ``simulate`` into
 CDR bytes with the ``rosbags`` Jazzy type store (:class:`CdrEncoder`). One place builds
-the stamps, the accel batch layout and the ground-truth key/values.
+the stamps, the accel batch layout and the ground-truth key/values, and the key/values of
+``bearing/geometry`` (:func:`geometry_values`: the bag's geometry record and the operating
+point), which the node publishes once at the start and after every applied live change.
 """
 
 from __future__ import annotations
@@ -104,6 +106,63 @@ def next_batch(sim, batch_size: int, start_stamp_ns: int) -> SimBatch:
     return SimBatch(stamp_ns=stamp_ns, width=batch_size, data=encode_points(result.accel),
                     shaft_speed=p['shaft_speed_rpm'] * 2.0 * math.pi / 60.0, cage_slip=slip,
                     truth_message=text, truth_values=values, rms=rms, peak=peak)
+
+
+def geometry_values(sim) -> dict[str, str]:
+    """Key/values of ``bearing/geometry``: the bearing a detector should analyze for.
+
+    The bag's ``bearing_sim.geometry`` record (:func:`~bearing_sim_ros.runinfo.geometry_record`:
+    every ``bearing.*`` parameter, ``sample_rate`` and the kinematic ratios ``ratio.bpfo``,
+    ``ratio.bpfi``, ``ratio.bsf``, ``ratio.ftf``, multiples of the shaft frequency at the
+    nominal contact angle), then the operating point: ``shaft_speed_rpm``, ``radial_load`` (N)
+    and ``running_contact_angle_deg`` (the load-weighted mean contact angle the axial preload
+    and the clearance give, which the ground truth's frequencies are computed at). Values are
+    JSON text, as in the bag, so :func:`~bearing_sim_ros.runinfo.decoded` reads both.
+
+    Parameters
+    ----------
+    sim : BearingSimulator
+        The running model (:class:`~bearing_sim_ros.model.BearingSimulator`).
+    """
+    from .runinfo import encode_value, geometry_record
+
+    p = sim.params
+    values = geometry_record(p)
+    values.update({
+        'shaft_speed_rpm': encode_value(float(p['shaft_speed_rpm'])),
+        'radial_load': encode_value(float(p['radial_load'])),
+        'running_contact_angle_deg': encode_value(
+            round(math.degrees(sim.operating_point.contact_angle), 6)),
+    })
+    return values
+
+
+def bearing_text(params) -> str:
+    """Say in words which bearing ``bearing.*`` parameters are (ball count, diameters in mm).
+
+    >>> bearing_text({'bearing.ball_count': 9, 'bearing.ball_diameter': 7.94e-3,
+    ...               'bearing.pitch_diameter': 39.04e-3})
+    '9 balls of 7.94 mm on a 39.04 mm pitch circle'
+    """
+    return (f'{params["bearing.ball_count"]} balls of {params["bearing.ball_diameter"] * 1e3:.4g} '
+            f'mm on a {params["bearing.pitch_diameter"] * 1e3:.4g} mm pitch circle')
+
+
+def geometry_text(params) -> str:
+    """``DiagnosticStatus.message`` of ``bearing/geometry``: the bearing and operating point.
+
+    >>> geometry_text({'bearing.ball_count': 9, 'bearing.ball_diameter': 7.94e-3,
+    ...                'bearing.pitch_diameter': 39.04e-3, 'shaft_speed_rpm': 1750.0,
+    ...                'radial_load': 450.0})
+    '9 balls of 7.94 mm on a 39.04 mm pitch circle; 1750 rpm, 450 N'
+    """
+    return (f'{bearing_text(params)}; {params["shaft_speed_rpm"]:g} rpm, '
+            f'{params["radial_load"]:g} N')
+
+
+def geometry_name(node_name: str) -> str:
+    """``DiagnosticStatus.name`` of ``bearing/geometry`` of node ``node_name``."""
+    return f'{node_name}: geometry'
 
 
 def truth_name(node_name: str) -> str:

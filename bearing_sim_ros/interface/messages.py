@@ -38,6 +38,12 @@ ALARMS_TOPIC = 'vibration/alarms'
 SNR_TOPIC = 'vibration/snr_db/{mode}'
 DIAGNOSTICS_TOPIC = '/diagnostics'
 CLOCK_TOPIC = '/clock'
+GEOMETRY_TOPIC = 'bearing/geometry'
+"""The simulated bearing's geometry and operating point (``diagnostic_msgs/DiagnosticStatus``,
+key/values of the bag's ``bearing_sim.geometry`` record plus ``shaft_speed_rpm``,
+``radial_load``, ``running_contact_angle_deg``; transient-local, :data:`GEOMETRY_DEPTH`): what
+an analyzer without ``bearing.*`` parameters of its own analyzes for (docs/NODES.md)."""
+GEOMETRY_TYPE = 'diagnostic_msgs/msg/DiagnosticStatus'
 
 SIM_TOPIC_TYPES: Mapping[str, str] = {
     ACCEL_TOPIC: 'sensor_msgs/msg/PointCloud2',
@@ -57,6 +63,9 @@ SENSOR_DATA_DEPTH = 100
 
 ALARMS_DEPTH = 4
 """Transient-local depth of ``vibration/alarms``: one snapshot of the four modes."""
+
+GEOMETRY_DEPTH = 1
+"""Transient-local depth of ``bearing/geometry``: the latest one, for any late joiner."""
 
 
 @dataclass(frozen=True)

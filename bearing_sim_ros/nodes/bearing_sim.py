@@ -7,6 +7,8 @@ Publishes (relative names, so a namespace per bearing works):
     vibration/shaft_speed    std_msgs/Float64, rad/s, once per batch
     vibration/cage_slip      std_msgs/Float64, 1 - w_cage / w_cage,no-slip, once per batch
     vibration/ground_truth   diagnostic_msgs/DiagnosticStatus, what a detector should find
+    bearing/geometry         diagnostic_msgs/DiagnosticStatus, the bearing and its operating
+                             point (transient-local: at the start and after a live change)
     /diagnostics             diagnostic_msgs/DiagnosticArray, stream health once a second
 
 Every model parameter of :mod:`bearing_sim_ros.model.params` is a ROS parameter; live ones
@@ -31,6 +33,8 @@ from std_msgs.msg import Float64
 from bearing_sim_ros.interface.messages import (
     ACCEL_TOPIC,
     DIAGNOSTICS_TOPIC,
+    GEOMETRY_DEPTH,
+    GEOMETRY_TOPIC,
     PEAK_TOPIC,
     RMS_TOPIC,
     SLIP_TOPIC,
@@ -53,7 +57,13 @@ from bearing_sim_ros.nodes.graph import publishers_on
 from bearing_sim_ros.nodes.runtime import run_node
 from bearing_sim_ros.nodes.stream_qos import create_stream_publisher, warn_unused_overrides
 from bearing_sim_ros.pacing import StreamPacer
-from bearing_sim_ros.simstream import next_batch, truth_name
+from bearing_sim_ros.simstream import (
+    geometry_name,
+    geometry_text,
+    geometry_values,
+    next_batch,
+    truth_name,
+)
 
 STREAM_QOS = QoSProfile(depth=STREAM_DEPTH, reliability=ReliabilityPolicy.RELIABLE,
                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -63,6 +73,11 @@ stream from batch 0 however late DDS matches it (within those 10 s; the recorder
 no wait before the first batch; volatile and best-effort (sensor-data QoS) subscribers still
 match and get the stream from when they matched. Every stream publisher takes
 ``qos_overrides`` (see :mod:`bearing_sim_ros.nodes.stream_qos`)."""
+
+GEOMETRY_QOS = QoSProfile(depth=GEOMETRY_DEPTH, reliability=ReliabilityPolicy.RELIABLE,
+                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
+"""``bearing/geometry``: reliable, transient-local, the latest message only, so an analyzer
+gets the bearing whenever it starts, before or after the simulator."""
 
 
 def read_only(spec) -> bool:
@@ -103,6 +118,9 @@ class BearingSimNode(Node):
         self.pub_rms = create_stream_publisher(self, Float64, RMS_TOPIC, STREAM_QOS)
         self.pub_peak = create_stream_publisher(self, Float64, PEAK_TOPIC, STREAM_QOS)
         self.pub_diag = self.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, 10)
+        self.pub_geometry = self.create_publisher(DiagnosticStatus, GEOMETRY_TOPIC,
+                                                  GEOMETRY_QOS)
+        self._publish_geometry()
 
         self.batches = 0
         self.diverged = ''
@@ -175,6 +193,8 @@ class BearingSimNode(Node):
         if pending:
             changed = ', '.join(f'{k}={v}' for k, v in pending.items())
             self.get_logger().info(f'applied at sample {self.sim.samples_produced}: {changed}')
+            if set(pending) - {'time_scale'}:
+                self._publish_geometry()    # the operating point moved
 
     def _revert_refused(self) -> None:
         """Set back the ROS parameters of a change the model could not take (executor thread)."""
@@ -258,6 +278,13 @@ class BearingSimNode(Node):
             message=batch.truth_message, hardware_id=self.hardware_id,
             values=[KeyValue(key=k, value=v) for k, v in batch.truth_values.items()]))
         self.batches += 1
+
+    def _publish_geometry(self) -> None:
+        """Publish ``bearing/geometry``: the bearing and its operating point (latched)."""
+        self.pub_geometry.publish(DiagnosticStatus(
+            level=DiagnosticStatus.OK, name=geometry_name(self.get_fully_qualified_name()),
+            message=geometry_text(self.sim.params), hardware_id=self.hardware_id,
+            values=[KeyValue(key=k, value=v) for k, v in geometry_values(self.sim).items()]))
 
     def _publish_health(self) -> None:
         self._revert_refused()
