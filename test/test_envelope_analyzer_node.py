@@ -110,11 +110,15 @@ def test_outer_fault_raises_the_outer_alarm_only(ros):
     assert {a.level for a in rig.alarms} == {DiagnosticStatus.STALE}  # initial snapshot
     rig.stream(signal_2ch('outer', 6.0))
     assert rig.node.stats['windows'] == 11
-    # /diagnostics: 4 modes + input per array, every hop.
+    # /diagnostics: 4 modes + input + bearing + overall level per array, every hop.
     last = rig.diag[-1]
     names = [s.name for s in last.status]
     assert names == ['/rig/envelope_analyzer: ' + n for n in
-                     ('outer race', 'inner race', 'ball', 'cage', 'input', 'overall level')]
+                     ('outer race', 'inner race', 'ball', 'cage', 'input', 'bearing',
+                      'overall level')]
+    assert last.status[5].level == DiagnosticStatus.OK     # no simulator here: the defaults
+    assert last.status[5].message.startswith('9 balls of 7.94 mm on a 39.04 mm pitch circle '
+                                             '(the defaults, SKF 6205: no bearing.*')
     levels = {s.name.split(': ')[1]: s.level for s in last.status}
     assert levels['outer race'] in (DiagnosticStatus.WARN, DiagnosticStatus.ERROR)
     assert {levels[m] for m in ('inner race', 'ball', 'cage')} == {DiagnosticStatus.OK}

@@ -307,7 +307,7 @@ def test_replay_into_the_analyzer_gives_the_same_analysis_as_live(ros, processes
     assert synced[4]
     for k, stamp in enumerate(common):
         for mode, (_, values) in live.windows[stamp].items():
-            if mode == 'input' or (mode in ('ball', 'cage') and k < averaged - 1) or (
+            if mode in ('input', 'bearing') or (mode in ('ball', 'cage') and k < averaged - 1) or (
                     mode in ('outer race', 'inner race') and not synced[k]):
                 continue
             other = replayed.windows[stamp][mode][1]

@@ -4,11 +4,14 @@
 
 Thin wiring of :class:`bearing_sim_ros.dsp.streaming.StreamingAnalyzer` to ROS:
 
-- subscribes ``vibration/accel`` (PointCloud2 batches, DESIGN.md layout) and
-  ``vibration/shaft_speed`` (std_msgs/Float64, rad/s);
+- subscribes ``vibration/accel`` (PointCloud2 batches, DESIGN.md layout),
+  ``vibration/shaft_speed`` (std_msgs/Float64, rad/s) and ``bearing/geometry`` (the
+  simulator's bearing, transient-local: used for every ``bearing.*`` parameter this node was
+  not given; one it was given that differs from it is a WARN on its ``bearing`` status);
 - publishes ``vibration/envelope_spectrum`` (PointCloud2: frequency, amplitude) every hop,
-  ``/diagnostics`` (one DiagnosticStatus per fault mode, one for the input stream and one for
-  the overall level: velocity RMS 10-1000 Hz and its ISO 20816-3 zone) every hop
+  ``/diagnostics`` (one DiagnosticStatus per fault mode, one for the input stream, one for the
+  bearing analyzed for and one for the overall level: velocity RMS 10-1000 Hz and its ISO
+  20816-3 zone) every hop
   and whenever the input is rejected, reset or stale, and ``vibration/alarms`` (a snapshot of the
   four mode statuses on every alarm change; transient-local, so a late joiner gets the current
   state).
@@ -30,9 +33,10 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from sensor_msgs.msg import PointCloud2
 from std_msgs.msg import Float64
 
+from bearing_sim_ros import runinfo
 from bearing_sim_ros.bag import layout
 from bearing_sim_ros.dsp import config as dsp_config
-from bearing_sim_ros.dsp.frequencies import MODE_LABELS, MODES
+from bearing_sim_ros.dsp.frequencies import BEARING_KEYS, MODE_LABELS, MODES
 from bearing_sim_ros.dsp.inputs import SpeedSource, StaleInput
 from bearing_sim_ros.dsp.streaming import StreamingAnalyzer, WindowResult
 from bearing_sim_ros.interface.messages import (
@@ -40,6 +44,8 @@ from bearing_sim_ros.interface.messages import (
     ALARMS_DEPTH,
     ALARMS_TOPIC,
     DIAGNOSTICS_TOPIC,
+    GEOMETRY_DEPTH,
+    GEOMETRY_TOPIC,
     SNR_TOPIC,
     SPECTRUM_TOPIC,
     SPEED_TOPIC,
@@ -60,6 +66,7 @@ from bearing_sim_ros.nodes.stream_qos import (
     create_stream_publisher,
     warn_unused_overrides,
 )
+from bearing_sim_ros.simstream import bearing_text
 
 ACCEL_QOS = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE)
 """Reliable and keep-all while every publisher is reliable: a batch is acknowledged only once it
@@ -68,6 +75,11 @@ acknowledgements (``replay`` as fast as possible) cannot outrun the analysis, an
 is repaired from the sim's 10 s of history instead of becoming a gap. (Keep-last 100
 acknowledged batches it then dropped unread.) A best-effort publisher switches the subscription
 to the sensor-data profile (:class:`~bearing_sim_ros.nodes.stream_qos.AdaptiveSubscription`)."""
+
+GEOMETRY_QOS = QoSProfile(depth=GEOMETRY_DEPTH, reliability=ReliabilityPolicy.RELIABLE,
+                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
+"""``bearing/geometry`` as the simulator offers it: its latest message, whatever the start
+order."""
 
 LEVELS = (DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR)
 LEVEL_TEXT = {DiagnosticStatus.OK: 'OK', DiagnosticStatus.WARN: 'WARN',
@@ -90,6 +102,15 @@ class EnvelopeAnalyzer(Node):
             self._params = dsp_config.validate(values)
         except ParameterError as err:       # a cross-field rule
             raise NodeParameterError(f'{self.get_name()}: invalid parameter {err}') from None
+        # The bearing.* given at start-up (-p, a parameter file, parameter_overrides; rclpy
+        # keeps them here) or set later are this node's own; for the others the simulator's
+        # bearing/geometry is used once it comes, as `bearing-sim analyze` takes the recorded
+        # geometry for the bearing.* not given.
+        self._own_bearing = {k for k in BEARING_KEYS if k in self._parameter_overrides}
+        self._sim_bearing: dict = {}        # bearing.* of the latest usable bearing/geometry
+        self._sim_name = ''                 # its DiagnosticStatus.name ('<sim node>: geometry')
+        self._bearing_problem = ''          # why the latest bearing/geometry is not used
+        self._logged_mismatch = ''
         self._analyzer = StreamingAnalyzer(dsp_config.AnalyzerConfig.from_params(self._params))
         warn_unknown_overrides(self)
         self.add_on_set_parameters_callback(self._on_set_parameters)
@@ -122,6 +143,8 @@ class EnvelopeAnalyzer(Node):
                                                self._on_accel, ACCEL_QOS)
         self._speed_sub = AdaptiveSubscription(self, Float64, SPEED_TOPIC,
                                                self._on_speed, QoSProfile(depth=10))
+        self.create_subscription(DiagnosticStatus, GEOMETRY_TOPIC, self._on_geometry,
+                                 GEOMETRY_QOS)
         self.create_timer(0.5, self._on_timer)
         warn_unused_overrides(self)
         self._publish_alarms(changed=())
@@ -134,20 +157,108 @@ class EnvelopeAnalyzer(Node):
     # Parameters ------------------------------------------------------------------------------
 
     def _on_set_parameters(self, params) -> SetParametersResult:
+        # rclpy's own (use_sim_time, qos_overrides.*) are not the schema's to judge.
+        changes = {p.name: p.value for p in params if p.name in dsp_config.SPECS}
+        own = self._own_bearing | (set(changes) & set(BEARING_KEYS))
         try:
-            # rclpy's own (use_sim_time, qos_overrides.*) are not the schema's to judge.
-            new = dsp_config.validate({p.name: p.value for p in params
-                                       if p.name in dsp_config.SPECS}, self._params)
-            cfg = dsp_config.AnalyzerConfig.from_params(new)
+            new = dsp_config.validate(changes, self._params)
+            cfg = dsp_config.AnalyzerConfig.from_params(self._analysis_params(new, own))
         except ParameterError as err:
             return SetParametersResult(successful=False, reason=str(err))
-        self._params = new
+        self._params, self._own_bearing = new, own
         self._speed.timeout_s, self._speed.fallback_rpm = (new['speed_timeout_s'],
                                                            new['speed_fallback_rpm'])
         self._stale.timeout_s = new['stale_timeout_s']
         if self._analyzer.set_config(cfg):
             self._report_reset('config', 'window layout changed by a parameter update')
+        if set(changes) & set(BEARING_KEYS):
+            self._publish_diagnostics(self.get_clock().now().to_msg())  # the bearing status
         return SetParametersResult(successful=True)
+
+    # Bearing ----------------------------------------------------------------------------------
+
+    def _analysis_params(self, params: dict, own: set[str], sim: dict | None = None) -> dict:
+        """Return ``params`` with the simulator's ``bearing.*`` for those not in ``own``.
+
+        ``sim`` is the simulator's bearing (default: the latest usable ``bearing/geometry``).
+        """
+        sim = self._sim_bearing if sim is None else sim
+        return {**params, **{k: v for k, v in sim.items() if k not in own}}
+
+    def _on_geometry(self, msg: DiagnosticStatus) -> None:
+        """Take the simulator's bearing for the ``bearing.*`` this node was not given."""
+        bearing = runinfo.analysis_geometry(runinfo.decoded({kv.key: kv.value
+                                                             for kv in msg.values}))
+        if bearing == self._sim_bearing and msg.name == self._sim_name:
+            return          # the same bearing again (the operating point moved)
+        source = f'{GEOMETRY_TOPIC} of {msg.name.rsplit(": ", 1)[0] or "?"}'
+        missing = [k for k in BEARING_KEYS if k not in bearing]
+        try:
+            if missing:
+                raise ParameterError(missing[0], 'not in the message')
+            bearing = {k: dsp_config.SPECS[k].coerce(v) for k, v in bearing.items()}
+            cfg = dsp_config.AnalyzerConfig.from_params(
+                self._analysis_params(self._params, self._own_bearing, bearing))
+        except ParameterError as err:
+            self._bearing_problem = f'{source} not used: {err}'
+            self.get_logger().warning(self._bearing_problem)
+        else:
+            self._sim_bearing, self._sim_name, self._bearing_problem = bearing, msg.name, ''
+            if self._analyzer.set_config(cfg):
+                self._report_reset('config', f'window layout changed by {GEOMETRY_TOPIC}')
+            if set(BEARING_KEYS) - self._own_bearing:
+                self.get_logger().info(f'bearing from {source}: {bearing_text(bearing)}')
+        self._publish_diagnostics(self.get_clock().now().to_msg())
+
+    def _bearing_mismatches(self) -> list[str]:
+        """Say, per own ``bearing.*`` the simulator's differs from, both values."""
+        source = self._sim_name.rsplit(': ', 1)[0]
+        return [f'{k} = {self._params[k]:g} (parameter of this node), '
+                f'{self._sim_bearing[k]:g} on {GEOMETRY_TOPIC} of {source}' for k in BEARING_KEYS
+                if k in self._own_bearing and k in self._sim_bearing
+                and not math.isclose(float(self._params[k]), float(self._sim_bearing[k]),
+                                     rel_tol=1e-9)]
+
+    def _bearing_status(self) -> DiagnosticStatus:
+        """Return the bearing analyzed for and where it came from; WARN on a mismatch.
+
+        A new mismatch is also logged (once, as a warning).
+        """
+        used = self._analysis_params(self._params, self._own_bearing)
+        from_sim = [k for k in BEARING_KEYS if k in self._sim_bearing
+                    and k not in self._own_bearing]
+        own = [k for k in BEARING_KEYS if k in self._own_bearing]
+        source = (('parameters' if own else 'defaults') if not from_sim
+                  else GEOMETRY_TOPIC if not own else f'parameters and {GEOMETRY_TOPIC}')
+        publisher = self._sim_name.rsplit(': ', 1)[0]
+        if source == 'defaults':
+            origin = (f'the defaults, SKF 6205: no bearing.* parameter given and nothing on '
+                      f'{GEOMETRY_TOPIC} yet')
+        elif source == 'parameters':
+            origin = 'from the parameters' + (
+                f', the same as on {GEOMETRY_TOPIC} of {publisher}' if self._sim_bearing else '')
+        elif own:
+            origin = (f'{", ".join(own)} from the parameters, the rest from {GEOMETRY_TOPIC} '
+                      f'of {publisher}')
+        else:
+            origin = f'from {GEOMETRY_TOPIC} of {publisher}'
+        mismatches = self._bearing_mismatches()
+        level, message = DiagnosticStatus.OK, f'{bearing_text(used)} ({origin})'
+        if self._bearing_problem:
+            level, message = DiagnosticStatus.WARN, f'{self._bearing_problem}; {message}'
+        if mismatches:
+            level = DiagnosticStatus.WARN
+            message = (f"the bearing.* parameters differ from the simulator's: "
+                       f'{"; ".join(mismatches)}; the parameters are used')
+            if message != self._logged_mismatch:
+                self.get_logger().warning(message)
+        self._logged_mismatch = message if mismatches else ''
+        return self._status('bearing', level, message, [
+            *(_kv(k, runinfo.encode_value(used[k])) for k in BEARING_KEYS),
+            _kv('source', source), _kv('from_parameters', ', '.join(own)),
+            _kv('from_topic', ', '.join(from_sim)),
+            _kv('geometry_publisher', publisher),
+            _kv('mismatch', '; '.join(mismatches))])
 
     def _hardware_id(self) -> str:
         """Return the device every status is about: the parameter, else the namespace."""
@@ -290,7 +401,8 @@ class EnvelopeAnalyzer(Node):
     def _publish_diagnostics(self, stamp) -> None:
         arr = DiagnosticArray()
         arr.header.stamp = stamp
-        arr.status = [self._statuses[m] for m in MODES] + [self._input_status(), self._overall]
+        arr.status = [self._statuses[m] for m in MODES] + [self._input_status(),
+                                                           self._bearing_status(), self._overall]
         self._diag_pub.publish(arr)
 
     def _publish_alarms_if_changed(self) -> None:
