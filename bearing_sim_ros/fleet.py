@@ -18,12 +18,15 @@ to every node, as everywhere in ROS)::
 if the file has none, one per bearing): rcl itself applies each entry to its node, so a fleet
 file is also a valid ``--params-file`` for the single-bearing executables. The nested form
 (``plant: line1: pump1: bearing_sim: ros__parameters:``) is read the same way.
+:func:`analyzer_bearing` gives each analyzer the ``bearing.*`` its bearing's entries set.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
+import fnmatch
 import re
+from typing import Any
 
 from .interface.yamlfile import YamlFileError, load_yaml
 
@@ -37,14 +40,111 @@ class FleetFileError(ValueError):
 
 def _entries(doc: object, prefix: tuple[str, ...] = ()) -> Iterable[tuple[str, ...]]:
     """Yield the node names (as tokens) of the ``ros__parameters`` entries of ``doc``."""
+    for tokens, _ in _entries_with_parameters(doc, prefix):
+        yield tokens
+
+
+def _entries_with_parameters(doc: object, prefix: tuple[str, ...] = ()
+                             ) -> Iterable[tuple[tuple[str, ...], object]]:
+    """Yield (node name as tokens, its ``ros__parameters`` body) of every entry, in order."""
     if not isinstance(doc, dict):
         return
     for key, value in doc.items():
         if key == 'ros__parameters':
-            yield prefix
+            yield prefix, value
             continue
         tokens = tuple(t for t in str(key).split('/') if t)
-        yield from _entries(value, prefix + tokens)
+        yield from _entries_with_parameters(value, prefix + tokens)
+
+
+def _name_matches(pattern: tuple[str, ...], name: tuple[str, ...]) -> bool:
+    """Whether an entry's node name applies to a node's fully qualified name (as tokens).
+
+    rcl's wildcards: ``**`` stands for any number of tokens (none too), ``*`` for one.
+    """
+    if not pattern:
+        return not name
+    head, rest = pattern[0], pattern[1:]
+    if head == '**':
+        return any(_name_matches(rest, name[k:]) for k in range(len(name) + 1))
+    return bool(name) and fnmatch.fnmatchcase(name[0], head) and _name_matches(rest, name[1:])
+
+
+def _flat(body: object, prefix: str = '') -> dict[str, Any]:
+    """Return a ``ros__parameters`` body with nested names written dotted."""
+    out: dict[str, Any] = {}
+    if isinstance(body, Mapping):
+        for key, value in body.items():
+            if isinstance(value, Mapping):
+                out.update(_flat(value, f'{prefix}{key}.'))
+            else:
+                out[f'{prefix}{key}'] = value
+    return out
+
+
+def _read(path: str, what: str = 'fleet file') -> object:
+    try:
+        with open(path, encoding='utf-8') as fh:
+            return load_yaml(fh)
+    except (OSError, UnicodeDecodeError) as err:
+        raise FleetFileError(f'{path}: cannot read the {what} ({err})') from None
+    except YamlFileError as err:
+        raise FleetFileError(f'{path}: {err}') from None
+
+
+def node_parameters(paths: Iterable[str], node: str, unless: str | None = None
+                    ) -> dict[str, Any]:
+    """Return the parameters that parameter files give the node ``node``, as rcl applies them.
+
+    Every entry whose name applies to the fully qualified name ``node`` (``/**``, the name
+    itself, wildcards ``*`` and ``**``, the nested form), in file order, a later one winning;
+    with ``unless``, only the entries that do not apply to that node too.
+
+    Parameters
+    ----------
+    paths : iterable of str
+        ROS parameter files, in the order given to the node.
+    node : str
+        Fully qualified node name, e.g. ``/plant/line1/pump1/bearing_sim``.
+    unless : str, optional
+        Another fully qualified name: entries applying to it are left out.
+
+    Raises
+    ------
+    FleetFileError
+        A file that cannot be read or is not YAML (one line).
+    """
+    target = tuple(t for t in node.split('/') if t)
+    other = tuple(t for t in unless.split('/') if t) if unless is not None else None
+    out: dict[str, Any] = {}
+    for path in paths:
+        for tokens, body in _entries_with_parameters(_read(path, 'parameter file')):
+            if _name_matches(tokens, target) and not (
+                    other is not None and _name_matches(tokens, other)):
+                out.update(_flat(body))
+    return out
+
+
+def analyzer_bearing(paths: Iterable[str], namespace: str = '/') -> dict[str, Any]:
+    """Return the ``bearing.*`` parameters the analyzer of the bearing in ``namespace`` takes.
+
+    Those the files give the ``bearing_sim`` node there, replaced by those an entry for its
+    ``envelope_analyzer`` alone sets: the analyzer analyzes for the simulated bearing unless
+    told otherwise (and warns when the two differ, docs/NODES.md).
+
+    Raises
+    ------
+    FleetFileError
+        A file that cannot be read or is not YAML (one line).
+    """
+    from .dsp.frequencies import BEARING_KEYS
+
+    paths = list(paths)
+    prefix = namespace.rstrip('/')
+    sim = node_parameters(paths, f'{prefix}/bearing_sim')
+    own = node_parameters(paths, f'{prefix}/envelope_analyzer', unless=f'{prefix}/bearing_sim')
+    merged = {**sim, **own}
+    return {k: merged[k] for k in BEARING_KEYS if k in merged}
 
 
 def fleet_namespaces(path: str, node_name: str) -> list[str]:
@@ -71,15 +171,8 @@ def fleet_namespaces(path: str, node_name: str) -> list[str]:
         (``/bearing_sim``: a fleet's bearings each need their own namespace) or in a namespace
         ROS does not allow (``/1a/bearing_sim``).
     """
-    try:
-        with open(path, encoding='utf-8') as fh:
-            doc = load_yaml(fh)
-    except (OSError, UnicodeDecodeError) as err:
-        raise FleetFileError(f'{path}: cannot read the fleet file ({err})') from None
-    except YamlFileError as err:
-        raise FleetFileError(f'{path}: {err}') from None
     found: list[str] = []
-    for tokens in _entries(doc):
+    for tokens in _entries(_read(path)):
         if not tokens or tokens[-1] != node_name or any('*' in t for t in tokens):
             continue
         bad = next((t for t in tokens if not NAME.match(t)), None)

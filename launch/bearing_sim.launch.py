@@ -7,7 +7,9 @@
         namespace:=/line3/pump7
 
 ``params_file`` (default: the package's skf6205.yaml, every parameter at its default) is loaded
-first, then ``scenario`` (a file in the package's config/ folder, or an absolute path).
+first, then ``scenario`` (a file in the package's config/ folder, or an absolute path). The
+analyzer gets the ``bearing.*`` parameters these files give the simulator (an
+``envelope_analyzer`` entry of its own replaces them), so it analyzes for the simulated bearing.
 ``analyzer:=false`` starts the simulator alone. ``use_sim_time:=true`` gives the analyzer the
 /clock of another node (a simulator of the machine, a replay); the bearing_sim node is the
 sensor itself, paced by the wall clock, and stamps its samples with its own clock.
@@ -36,9 +38,11 @@ def _nodes(context):
     nodes = [Node(package='bearing_sim_ros', executable='bearing_sim', name='bearing_sim',
                   namespace=namespace, parameters=files, output='screen', emulate_tty=True)]
     if _flag(context, 'analyzer'):
+        from bearing_sim_ros.fleet import analyzer_bearing
+        bearing = analyzer_bearing(files, '/' + namespace.perform(context).strip('/'))
         nodes.append(Node(package='bearing_sim_ros', executable='envelope_analyzer',
                           name='envelope_analyzer', namespace=namespace,
-                          parameters=[{'use_sim_time': _flag(context, 'use_sim_time')}],
+                          parameters=[bearing, {'use_sim_time': _flag(context, 'use_sim_time')}],
                           output='screen', emulate_tty=True))
     return nodes
 

@@ -34,6 +34,17 @@ def test_run_demo_raises_the_outer_race_alarm_and_records(tmp_path):
 
 
 @pytest.mark.ros
+def test_run_analyzes_for_the_simulated_bearing():
+    # Issue 23: with the analyzer on the 6205's lines this ended "outer race OK".
+    out = bearing_sim('run', '--set', 'bearing.ball_count=12', '--duration', '6')
+    assert out.returncode == 0, out.stdout + out.stderr
+    final = out.stdout.split('final alarm levels:')[1]
+    assert 'outer race ERROR' in final and 'inner race OK' in final, out.stdout
+    assert '139.41' in out.stdout, out.stdout      # the 12-ball BPFO at 1750 rpm, Hz
+    assert 'differ' not in out.stderr, out.stderr   # its bearing.* are the simulator's
+
+
+@pytest.mark.ros
 def test_run_healthy_raises_nothing():
     out = bearing_sim('run', '--config', 'demo_healthy.yaml', '--set', 'radial_load=800',
                       '--duration', '6')

@@ -11,6 +11,7 @@ import sys
 import threading
 import time
 
+from conftest import REPO_ROOT
 from hypothesis import HealthCheck, event, example, given, settings, strategies
 import numpy as np
 import pytest
@@ -45,6 +46,38 @@ plant:
 """)
     assert fleet_namespaces(path, 'bearing_sim') == ['/plant/a', '/plant/b']
     assert fleet_namespaces(path, 'envelope_analyzer') == ['/plant/a']
+
+
+def test_each_analyzer_takes_the_bearing_of_its_bearing_entries(tmp_path):
+    from bearing_sim_ros.fleet import analyzer_bearing
+
+    path = write(tmp_path, """
+/**:
+  ros__parameters: {bearing.ball_count: 8, radial_load: 900.0}
+/plant/a/bearing_sim:
+  ros__parameters: {bearing.ball_count: 12, bearing.pitch_diameter: 0.05}
+plant:
+  b:
+    bearing_sim:
+      ros__parameters:
+        bearing: {ball_diameter: 0.006}
+/plant/*/envelope_analyzer:
+  ros__parameters: {bearing.pitch_diameter: 0.04}
+/plant/**/bearing_sim:
+  ros__parameters: {bearing.contact_angle_deg: 0.0}
+""")
+    # The bearing's entries in file order (the specific over /**, nested names dotted), then
+    # an entry for the analyzer alone; /** applies to both and does not replace the bearing's.
+    assert analyzer_bearing([path], '/plant/a') == {
+        'bearing.pitch_diameter': 0.04, 'bearing.ball_count': 12,
+        'bearing.contact_angle_deg': 0.0}
+    assert analyzer_bearing([path], '/plant/b') == {
+        'bearing.ball_diameter': 0.006, 'bearing.pitch_diameter': 0.04, 'bearing.ball_count': 8,
+        'bearing.contact_angle_deg': 0.0}
+    # Not under /plant: /** alone.
+    assert analyzer_bearing([path], '/other') == {'bearing.ball_count': 8}
+    assert analyzer_bearing([str(REPO_ROOT / 'config' / 'fleet_example.yaml')],
+                            '/plant/line1/pump2') == {}
 
 
 @pytest.mark.parametrize('text, fragment', [
@@ -171,6 +204,7 @@ FLEET = """
     shaft_speed_rpm: 1500.0
     defect.location: outer
     defect.width: 0.000356
+    bearing.ball_count: 12
 /fleet/inner/bearing_sim:
   ros__parameters:
     shaft_speed_rpm: 1797.0
@@ -197,12 +231,14 @@ def test_fleet_bearings_stream_alarm_and_take_live_changes_independently(
     node = ros.node('fleet_watch')
     names = ('healthy', 'outer', 'inner')
     sinks = {n: AccelSink(node, f'/fleet/{n}') for n in names}
-    stream, modes = {}, {}
+    stream, modes, bearing = {}, {}, {}
 
     def on_diagnostics(msg):
         for st in msg.status:
             if st.name.endswith('/bearing_sim: stream'):
                 stream[st.name] = {kv.key: kv.value for kv in st.values}
+            elif st.name.endswith('/envelope_analyzer: bearing'):
+                bearing[st.name] = st
             elif '/envelope_analyzer: ' in st.name:
                 modes[st.name] = st.level
 
@@ -232,6 +268,13 @@ def test_fleet_bearings_stream_alarm_and_take_live_changes_independently(
         assert level('healthy', mode) == DiagnosticStatus.OK, modes
     assert level('outer', 'inner race') == DiagnosticStatus.OK, modes
     assert level('inner', 'outer race') == DiagnosticStatus.OK, modes
+    # The 12-ball bearing's analyzer took bearing.ball_count from the bearing's entry (its
+    # outer ERROR is at the 12-ball BPFO), the same as the simulator's bearing/geometry.
+    outer = bearing['/fleet/outer/envelope_analyzer: bearing']
+    assert outer.level == DiagnosticStatus.OK, outer.message
+    assert {kv.key: kv.value for kv in outer.values}['bearing.ball_count'] == '12'
+    assert outer.message.endswith('(bearing.ball_count from the parameters, the rest from '
+                                  'bearing/geometry of /fleet/outer/bearing_sim)')
 
     # A live change reaches one bearing only, without a gap in any stream.
     (result,) = set_params(ros, node, '/fleet/healthy/bearing_sim', {'shaft_speed_rpm': 2400.0})

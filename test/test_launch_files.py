@@ -21,6 +21,9 @@ from bearing_sim_ros.dsp import config as dsp_config
 from bearing_sim_ros.nodes import replay
 
 LAUNCH = REPO_ROOT / 'launch'
+SKF_6205 = {'bearing.ball_diameter': 0.00794, 'bearing.pitch_diameter': 0.03904,
+            'bearing.ball_count': 9, 'bearing.contact_angle_deg': 0.0}
+"""The geometry of config/skf6205.yaml."""
 
 
 class _Recorded:
@@ -91,14 +94,31 @@ def test_bearing_sim_launch_starts_the_sim_and_analyzer_with_use_sim_time(monkey
         str(REPO_ROOT / 'config' / 'skf6205.yaml'),
         str(REPO_ROOT / 'config' / 'demo_outer_race.yaml')]
     assert all((REPO_ROOT / 'config' / p).is_file() for p in sim['parameters'])
-    assert parameters(nodes['envelope_analyzer']) == {'use_sim_time': True}
+    # The analyzer gets the bearing.* the files give the simulator: skf6205.yaml's.
+    assert parameters(nodes['envelope_analyzer']) == {**SKF_6205, 'use_sim_time': True}
     assert all(n['namespace'].perform({'namespace': '/line3/pump7'}) == '/line3/pump7'
                for n in nodes.values())
 
 
+def test_bearing_sim_launch_gives_the_analyzer_the_simulated_bearing(monkeypatch, tmp_path):
+    scenario = tmp_path / 'twelve.yaml'
+    scenario.write_text('/**:\n  ros__parameters:\n    bearing.ball_count: 12\n'
+                        '    defect.location: outer\n'
+                        '/line3/pump7/envelope_analyzer:\n  ros__parameters:\n'
+                        '    bearing.ball_diameter: 0.008\n'
+                        '/line9/bearing_sim:\n  ros__parameters:\n    bearing.ball_count: 7\n')
+    nodes = run_launch_file(monkeypatch, 'bearing_sim.launch.py', namespace='/line3/pump7',
+                            scenario=str(scenario))
+    assert parameters(nodes['envelope_analyzer']) == {
+        **SKF_6205, 'bearing.ball_count': 12, 'bearing.ball_diameter': 0.008,
+        'use_sim_time': False}
+    assert set(parameters(nodes['envelope_analyzer'])) - {'use_sim_time'} <= set(
+        dsp_config.SPECS)
+
+
 def test_bearing_sim_launch_defaults(monkeypatch):
     nodes = run_launch_file(monkeypatch, 'bearing_sim.launch.py')
-    assert parameters(nodes['envelope_analyzer']) == {'use_sim_time': False}
+    assert parameters(nodes['envelope_analyzer']) == {**SKF_6205, 'use_sim_time': False}
     assert set(run_launch_file(monkeypatch, 'bearing_sim.launch.py', analyzer='false')) == {
         'bearing_sim'}
 

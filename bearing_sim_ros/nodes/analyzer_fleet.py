@@ -8,15 +8,19 @@ The fleet file is the one ``bearing_fleet`` reads: an analyzer runs in every nam
 ``/<namespace>/envelope_analyzer`` entry (its overrides on top of the defaults) or, if the file
 has none, in every namespace of a ``/<namespace>/bearing_sim`` entry. Each analyzer is a full
 ``envelope_analyzer`` node (topics, parameters, ``/diagnostics`` statuses, alarms); they share
-one DDS participant, one executor and the process-wide FFT plans and frequency tables.
+one DDS participant, one executor and the process-wide FFT plans and frequency tables. Each
+analyzer gets the ``bearing.*`` parameters the file gives the ``bearing_sim`` in its namespace
+(an ``envelope_analyzer`` entry of its own replaces them): it analyzes for its bearing.
 """
 
 from __future__ import annotations
 
 import sys
 
+from rclpy.parameter import Parameter
+
 from bearing_sim_ros.dsp import config as dsp_config
-from bearing_sim_ros.fleet import FleetFileError, bearings_of
+from bearing_sim_ros.fleet import FleetFileError, analyzer_bearing, bearings_of
 from bearing_sim_ros.nodes.envelope_analyzer import EnvelopeAnalyzer
 from bearing_sim_ros.nodes.runtime import (
     events_executor,
@@ -24,6 +28,7 @@ from bearing_sim_ros.nodes.runtime import (
     make_in_namespaces,
     params_files,
     spin_nodes,
+    split_arguments,
 )
 
 
@@ -33,17 +38,44 @@ def analyzer_namespaces(files: list[str]) -> tuple[list[str], bool]:
     return (own, True) if own else (bearings_of(files, 'bearing_sim'), False)
 
 
+def command_line_parameters(argv: list[str], node: str = 'envelope_analyzer') -> set[str]:
+    """Return the names ``-p``/``--param`` set for ``node`` among the ROS arguments of ``argv``.
+
+    ``-p name:=value`` (every node) and ``-p node:name:=value``; they win over the fleet file.
+
+    >>> sorted(command_line_parameters(['--ros-args', '-p', 'bearing.ball_count:=8',
+    ...                                 '--param', 'bearing_sim:radial_load:=9.0']))
+    ['bearing.ball_count']
+    """
+    ros = split_arguments(argv)[1]
+    names = set()
+    for flag, arg in zip(ros, ros[1:], strict=False):
+        if flag in ('-p', '--param'):
+            target, _, name = arg.split(':=', 1)[0].rpartition(':')
+            if target in ('', node):
+                names.add(name)
+    return names
+
+
 def main(args=None) -> None:
     """Entry point of ``ros2 run bearing_sim_ros analyzer_fleet``."""
     argv = sys.argv[1:] if args is None else list(args)
     exit_if_help(argv, __doc__, 'analyzer_fleet', dsp_config.SPECS.values())
+    files = params_files(argv)
     try:
-        namespaces, own_entries = analyzer_namespaces(params_files(argv))
+        namespaces, own_entries = analyzer_namespaces(files)
+        given = command_line_parameters(argv)
+        bearings = {ns: {k: v for k, v in analyzer_bearing(files, ns).items()
+                         if k not in given} for ns in namespaces}
     except FleetFileError as err:
         print(f'analyzer_fleet: {err}', file=sys.stderr)
         sys.exit(2)
+
+    def analyzer(namespace: str, **kwargs) -> EnvelopeAnalyzer:
+        return EnvelopeAnalyzer(namespace=namespace, parameter_overrides=[
+            Parameter(k, value=v) for k, v in bearings[namespace].items()], **kwargs)
     # A file with only bearing entries is the plant's list, not the analyzers' parameters.
-    sys.exit(spin_nodes(lambda: make_in_namespaces(namespaces, EnvelopeAnalyzer), args=argv,
+    sys.exit(spin_nodes(lambda: make_in_namespaces(namespaces, analyzer), args=argv,
                         name='analyzer_fleet', executor_factory=events_executor,
                         check_files=own_entries))
 
