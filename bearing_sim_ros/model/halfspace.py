@@ -30,11 +30,13 @@ K. L. Johnson, *Contact Mechanics*, Cambridge University Press (1985), ch. 3-5.
 from __future__ import annotations
 
 from dataclasses import dataclass
+import functools
 import math
 
 import numpy as np
 
 from .hertz import ContactGeometry
+from .kernel import strip_fraction
 
 
 def _love(x: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -200,26 +202,22 @@ class PitContact:
         p = solve_pressure(grid, separation, self.approach, kernel=_kernel(grid))
         return float(p.sum() * grid.dx * grid.dy)
 
+    @functools.cached_property
+    def smooth_load(self) -> float:
+        """Load the contact carries without a pit (N): Hertz's, as this grid resolves it."""
+        return self.load()
+
     def load_loss(self, pit_radius: float, pit_depth: float,
                   centre: tuple[float, float] = (0.0, 0.0)) -> float:
         """Share of the contact's load (0 .. 1) the pit takes off at the fixed approach."""
-        return 1.0 - self.load(pit_radius, pit_depth, centre) / self.load()
+        return 1.0 - self.load(pit_radius, pit_depth, centre) / self.smooth_load
 
     def strip_share(self, pit_radius: float, offset: float = 0.0) -> float:
         """Return the kernel's rule for the same pit: the Hertz load share over its strip."""
-        a = self.semi_axes[0]
-        lo, hi = max(-a, offset - pit_radius), min(a, offset + pit_radius)
-        if hi <= lo:
-            return 0.0
-        return 0.75 * ((hi - lo) - (hi ** 3 - lo ** 3) / (3.0 * a * a)) / a
+        return float(strip_fraction(offset, pit_radius, self.semi_axes[0]))
 
 
-_KERNELS: dict[Grid, np.ndarray] = {}
-
-
+@functools.lru_cache(maxsize=1)
 def _kernel(grid: Grid) -> np.ndarray:
-    """Return the influence FFT of a grid, computed once per grid."""
-    if grid not in _KERNELS:
-        _KERNELS.clear()
-        _KERNELS[grid] = grid.influence_fft()
-    return _KERNELS[grid]
+    """Return the influence FFT of a grid, computed once for the grid in use."""
+    return grid.influence_fft()
