@@ -368,6 +368,20 @@ def bearing_sim(*args: str):
                             start_new_session=True)
 
 
+def kill_all(command, children) -> None:
+    """Kill what a test left running: ``children`` (psutil processes), then ``command``."""
+    import psutil
+
+    for child in children:
+        try:
+            child.kill()
+        except psutil.NoSuchProcess:
+            pass
+    if command.poll() is None:
+        command.kill()
+        command.communicate()
+
+
 class SilentServer:
     """A TCP server on 127.0.0.1 that accepts and never answers (or answers ``reply``).
 
@@ -708,14 +722,7 @@ def test_a_local_worker_dies_with_its_parent(tmp_path):
         _, alive = psutil.wait_procs(workers, timeout=10)
         assert not alive, f'{len(alive)} worker(s) outlived their parent'
     finally:
-        for proc in workers:
-            try:
-                proc.kill()
-            except psutil.NoSuchProcess:
-                pass
-        if parent.poll() is None:
-            parent.kill()
-            parent.wait()
+        kill_all(parent, workers)
 
 
 @slow
@@ -742,14 +749,7 @@ def test_sigkill_of_the_command_takes_its_workers_and_tracker_with_it(tmp_path):
         _, alive = psutil.wait_procs(children, timeout=15)
         assert not alive, [p.cmdline() for p in alive]
     finally:
-        for child in children:
-            try:
-                child.kill()
-            except psutil.NoSuchProcess:
-                pass
-        if proc.poll() is None:
-            proc.kill()
-            proc.communicate()
+        kill_all(proc, children)
 
 
 def test_a_grid_whose_longest_bag_cannot_fit_the_disk_is_refused_before_any_work(

@@ -25,7 +25,7 @@ from scipy import signal
 
 sys.path.insert(0, str(REPO_ROOT / 'bench'))
 
-from realism import plain_envelope_lines, scenario, to_12k, waveform_stats  # noqa: E402
+from realism import RATIOS, plain_envelope_lines, scenario, to_12k, waveform_stats  # noqa: E402
 
 from bearing_sim_ros.datasets.cwru import load_mat  # noqa: E402
 from bearing_sim_ros.model import BearingSimulator  # noqa: E402
@@ -113,7 +113,7 @@ def test_impacts_ring_like_the_rigs_housing():
     # Validation: the resonance and its damping were fitted to 130's ringing (0.007 in, 0 hp);
     # 235 (0.021 in, 1 hp, another bearing in the same housing) was not used.
     rec, real, model, sim = real_and_model('OR021at6_1_excerpt.mat')
-    f_real, zeta_real = ring(real, 1 / (3.5848 * rec.rpm / 60.0))
+    f_real, zeta_real = ring(real, 1 / (RATIOS['bpfo'] * rec.rpm / 60.0))
     f_model, zeta_model = ring(model, 1 / sim.frequencies().bpfo)
     assert f_model == pytest.approx(f_real, rel=0.05)
     assert 0.5 < zeta_model / zeta_real < 2.0
